@@ -1,0 +1,42 @@
+# One entry point for users and CI.
+#   make run    install everything (venv, Rust extension) and run the main job
+#   make test   install everything and run every test (cargo, pytest, stub check, lint)
+# The virtual environment lives outside the checkout so that a fresh clone (CI) reuses it
+# instead of downloading torch again; set ALTR_VENV to put it elsewhere.
+
+ALTR_VENV ?= $(HOME)/.cache/altr/venv
+PY := $(ALTR_VENV)/bin/python
+REQ_HASH := $(shell sha256sum requirements.txt | cut -c1-16)
+STAMP := $(ALTR_VENV)/.altr-requirements-$(REQ_HASH)
+
+.PHONY: setup develop run test test-rust test-python lint bench
+
+$(STAMP): requirements.txt
+	test -x $(PY) || python3 -m venv $(ALTR_VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -r requirements.txt
+	rm -f $(ALTR_VENV)/.altr-requirements-*
+	touch $(STAMP)
+
+setup: $(STAMP) develop
+
+develop: $(STAMP)
+	cd $(CURDIR) && VIRTUAL_ENV=$(ALTR_VENV) $(ALTR_VENV)/bin/maturin develop --release --quiet
+
+run: setup
+	$(PY) -m altr.reproduce
+
+test: setup test-rust test-python lint
+
+test-rust:
+	cargo test --release --quiet -p altr-core
+
+test-python:
+	$(PY) -m pytest -q
+	$(PY) -m mypy.stubtest altr_core._native --ignore-missing-stub
+
+lint:
+	$(ALTR_VENV)/bin/ruff check altr tests paper_tables
+
+bench: setup
+	$(PY) -m altr.bench core

@@ -1,0 +1,36 @@
+//! The one error type of the core. Every variant names its culprit (file, scan, viewpoint),
+//! so that the Python layer can raise a precise exception instead of crashing.
+
+use std::path::PathBuf;
+
+#[derive(Debug, thiserror::Error)]
+pub enum CoreError {
+    /// A file or directory could not be read.
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A connectivity file is not the Matterport3D format.
+    #[error("{path}: malformed connectivity JSON: {message}")]
+    Malformed { path: PathBuf, message: String },
+    /// A scan id that the world does not hold.
+    #[error("unknown scan '{0}'")]
+    UnknownScan(String),
+    /// A viewpoint id that is not an included viewpoint of the scan.
+    #[error("unknown viewpoint '{viewpoint}' in scan '{scan}'")]
+    UnknownViewpoint { scan: String, viewpoint: String },
+    /// A move between two viewpoints that are not joined by an edge.
+    #[error("scan '{scan}': '{from}' -> '{to}' is not an edge of the navigation graph")]
+    NotAnEdge {
+        scan: String,
+        from: String,
+        to: String,
+    },
+    /// Any other invalid argument (empty path, wrong array shape, bad parameter).
+    #[error("{0}")]
+    InvalidInput(String),
+}
+
+pub type Result<T> = std::result::Result<T, CoreError>;

@@ -1,0 +1,35 @@
+"""Shared fixtures. Tests that need the real R2R data (../shared/data or $ALTR_DATA) skip
+when it is absent, except in CI (CI=true), where its absence is a failure."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from altr.paths import shared_data_dir
+
+
+def _require_real_data() -> Path:
+    found = shared_data_dir()
+    if found is None:
+        message = "real R2R data not found (set ALTR_DATA or place it at ../shared/data)"
+        if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
+            pytest.fail(message + " -- required in CI")
+        pytest.skip(message)
+    return found
+
+
+@pytest.fixture(scope="session")
+def real_data_dir() -> Path:
+    """Root of the real R2R data (connectivity/, R2R/, glove/, regions/, REVERIE/, ...)."""
+    return _require_real_data()
+
+
+@pytest.fixture(scope="session")
+def real_world(real_data_dir):
+    """All 90 real navigation graphs, loaded once per session."""
+    import altr_core
+
+    return altr_core.load_world(real_data_dir / "connectivity")
