@@ -2,6 +2,24 @@
 negative mining, rewards and R2R metrics. See `_native.pyi` for the typed API."""
 
 from altr_core._native import *  # noqa: F403
-from altr_core._native import World, load_world
+from altr_core._native import (
+    MinedNegativeArrays,
+    Navigable,
+    World,
+    episode_metrics,
+    load_world,
+    mine_negatives,
+    mine_negatives_arrays,
+    step_rewards,
+)
 
-__all__ = ["World", "load_world"]
+__all__ = [
+    "MinedNegativeArrays",
+    "Navigable",
+    "World",
+    "episode_metrics",
+    "load_world",
+    "mine_negatives",
+    "mine_negatives_arrays",
+    "step_rewards",
+]

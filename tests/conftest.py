@@ -33,3 +33,11 @@ def real_world(real_data_dir):
     import altr_core
 
     return altr_core.load_world(real_data_dir / "connectivity")
+
+
+@pytest.fixture(scope="session")
+def smoke_data_dir(tmp_path_factory) -> Path:
+    """A freshly generated smoke world (R2R layout), once per session."""
+    from altr.data.generate import generate_world
+
+    return Path(generate_world(tmp_path_factory.mktemp("smoke"), "smoke", seed=0))

@@ -31,6 +31,38 @@ pub enum CoreError {
     /// Any other invalid argument (empty path, wrong array shape, bad parameter).
     #[error("{0}")]
     InvalidInput(String),
+    /// An error inside one item of a batch (an episode, a trajectory), labelled so the caller
+    /// knows which one; the Python exception type is the one of `source`.
+    #[error("{label}: {source}")]
+    InItem {
+        label: String,
+        #[source]
+        source: Box<CoreError>,
+    },
+}
+
+impl CoreError {
+    /// Wraps an error with the label of the batch item it happened in.
+    pub fn in_item(self, label: impl Into<String>) -> CoreError {
+        CoreError::InItem {
+            label: label.into(),
+            source: Box::new(self),
+        }
+    }
+
+    /// The innermost error (the one that decides the kind of failure).
+    pub fn root(&self) -> &CoreError {
+        match self {
+            CoreError::InItem { source, .. } => source.root(),
+            other => other,
+        }
+    }
+}
+
+/// Collects per-item results of a batch (computed in parallel, in item order) so that the
+/// first failing item in order decides the error, whatever the thread count.
+pub fn first_error<T>(results: Vec<Result<T>>) -> Result<Vec<T>> {
+    results.into_iter().collect()
 }
 
 pub type Result<T> = std::result::Result<T, CoreError>;

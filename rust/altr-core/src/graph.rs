@@ -126,7 +126,8 @@ impl ScanGraph {
     }
 
     /// The first move of a shortest path from `from` towards `goal`: the neighbour u that
-    /// minimises w(from, u) + d(u, goal), lowest index on ties; `from` itself at the goal.
+    /// minimises w(from, u) + d(u, goal), then d(u, goal) (so that a zero-length edge is not
+    /// taken sideways), lowest index on ties; `from` itself at the goal.
     /// `None` if the goal is unreachable.
     pub fn next_hop(&self, from: usize, goal: usize) -> Option<usize> {
         if from == goal {
@@ -135,25 +136,49 @@ impl ScanGraph {
         if self.distance(from, goal).is_infinite() {
             return None;
         }
-        let mut best: Option<(f64, usize)> = None;
+        let mut best: Option<(f64, f64, usize)> = None;
         for &(u, w) in &self.adjacency[from] {
-            let through = w + self.distance(u, goal);
-            if best.is_none_or(|(b, _)| through < b) {
-                best = Some((through, u));
+            let rest = self.distance(u, goal);
+            let through = w + rest;
+            if best.is_none_or(|(b, r, _)| through < b || (through == b && rest < r)) {
+                best = Some((through, rest, u));
             }
         }
-        best.map(|(_, u)| u)
+        best.map(|(_, _, u)| u)
     }
 
     /// A shortest path as viewpoint indices, both ends included; `None` if unreachable.
+    /// Follows [`ScanGraph::next_hop`]; should that ever circle (a plateau of zero-length
+    /// edges), a Dijkstra search with predecessors gives the path instead.
     pub fn shortest_path(&self, start: usize, goal: usize) -> Option<Vec<usize>> {
         let mut path = vec![start];
         let mut here = start;
         while here != goal {
             here = self.next_hop(here, goal)?;
             path.push(here);
+            if path.len() > self.len() {
+                return shortest_paths::path_by_dijkstra(&self.adjacency, start, goal);
+            }
         }
         Some(path)
+    }
+
+    /// Undirected edges as index pairs `(i, j)` with `i < j`, sorted.
+    pub fn edges(&self) -> Vec<(usize, usize)> {
+        let mut out = Vec::new();
+        for (i, list) in self.adjacency.iter().enumerate() {
+            out.extend(list.iter().filter(|&&(j, _)| j > i).map(|&(j, _)| (i, j)));
+        }
+        out
+    }
+
+    /// Whether every consecutive pair of `path` is either the same viewpoint or an edge.
+    /// An empty path is not a walk.
+    pub fn is_walk(&self, path: &[usize]) -> bool {
+        !path.is_empty()
+            && path
+                .windows(2)
+                .all(|p| p[0] == p[1] || self.is_edge(p[0], p[1]))
     }
 
     /// Sum of edge lengths along `path` (repeated entries add 0); `NotAnEdge` for a jump.
@@ -171,5 +196,61 @@ impl ScanGraph {
             })?;
         }
         Ok(total)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A square a-b-c-d-a with 1 m sides plus a diagonal a-c of sqrt(2) m.
+    fn square() -> ScanGraph {
+        ScanGraph::from_parts(
+            "sq",
+            ["a", "b", "c", "d"].map(String::from).to_vec(),
+            vec![[0.0; 3], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]],
+            &[(0, 1), (1, 2), (2, 3), (3, 0), (0, 2), (1, 0)],
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn edges_are_undirected_deduplicated_and_sorted() {
+        let g = square();
+        assert_eq!(g.edges(), vec![(0, 1), (0, 2), (0, 3), (1, 2), (2, 3)]);
+        assert_eq!(g.edge_length(1, 0), Some(1.0));
+        assert_eq!(g.edge_length(1, 3), None);
+    }
+
+    #[test]
+    fn shortest_paths_take_the_diagonal_and_are_walks() {
+        let g = square();
+        assert_eq!(g.shortest_path(1, 3).unwrap().len(), 3);
+        assert_eq!(g.shortest_path(0, 2).unwrap(), vec![0, 2]);
+        assert!((g.distance(0, 2) - 2f64.sqrt()).abs() < 1e-15);
+        for s in 0..4 {
+            for t in 0..4 {
+                let p = g.shortest_path(s, t).unwrap();
+                assert!(g.is_walk(&p));
+                assert!((g.path_length(&p).unwrap() - g.distance(s, t)).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn bad_parts_and_jumps_are_errors() {
+        let g = square();
+        let err = g.path_length(&[1, 3]).unwrap_err().to_string();
+        assert_eq!(
+            err,
+            "scan 'sq': 'b' -> 'd' is not an edge of the navigation graph"
+        );
+        assert!(matches!(
+            g.index_of("z"),
+            Err(CoreError::UnknownViewpoint { .. })
+        ));
+        let ids = vec!["a".to_string(), "b".to_string()];
+        assert!(ScanGraph::from_parts("x", ids.clone(), vec![[0.0; 3]], &[]).is_err());
+        assert!(ScanGraph::from_parts("x", ids, vec![[0.0; 3]; 2], &[(0, 5)]).is_err());
     }
 }

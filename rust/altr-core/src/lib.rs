@@ -19,6 +19,11 @@
 
 pub mod error;
 pub mod graph;
+pub mod metrics;
+pub mod mining;
+pub mod navigation;
+pub mod rewards;
+pub mod rng;
 pub mod shortest_paths;
 pub mod world;
 

@@ -29,7 +29,10 @@ impl World {
         let mut by_name = HashMap::with_capacity(scans.len());
         for (i, s) in scans.iter().enumerate() {
             if by_name.insert(s.name.clone(), i).is_some() {
-                return Err(CoreError::InvalidInput(format!("scan '{}' given twice", s.name)));
+                return Err(CoreError::InvalidInput(format!(
+                    "scan '{}' given twice",
+                    s.name
+                )));
             }
         }
         Ok(World { scans, by_name })
@@ -82,6 +85,33 @@ impl World {
 
     pub fn scan_names(&self) -> Vec<String> {
         self.scans.iter().map(|s| s.name.clone()).collect()
+    }
+
+    /// Recomputes every scan's all-pairs distance matrix from its adjacency (scans and sources
+    /// in parallel) without touching the stored ones. This is the shortest-path work of
+    /// [`World::load`] on its own, for benchmarks and cross-checks.
+    pub fn recompute_all_pairs(&self) -> Vec<Vec<f64>> {
+        self.scans
+            .par_iter()
+            .map(|g| crate::shortest_paths::all_pairs(&g.adjacency))
+            .collect()
+    }
+
+    /// Recomputes every scan's all-pairs distances like [`World::recompute_all_pairs`] but
+    /// keeps only the sum of the finite entries (scan sums added in scan order, so the value
+    /// does not depend on the thread count); each matrix is dropped as soon as it is summed.
+    pub fn all_pairs_checksum(&self) -> f64 {
+        let sums: Vec<f64> = self
+            .scans
+            .par_iter()
+            .map(|g| {
+                crate::shortest_paths::all_pairs(&g.adjacency)
+                    .iter()
+                    .filter(|d| d.is_finite())
+                    .sum::<f64>()
+            })
+            .collect();
+        sums.iter().sum()
     }
 }
 
@@ -139,4 +169,107 @@ pub fn load_scan(path: &Path, scan: &str) -> Result<ScanGraph> {
         CoreError::InvalidInput(m) => malformed(m),
         other => other,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A fresh directory under the system temp dir (removed by the caller's guard).
+    struct TempDir(PathBuf);
+
+    impl TempDir {
+        fn new(tag: &str) -> Self {
+            let dir = std::env::temp_dir().join(format!(
+                "altr-core-{tag}-{}-{:?}",
+                std::process::id(),
+                std::thread::current().id()
+            ));
+            let _ = std::fs::remove_dir_all(&dir);
+            std::fs::create_dir_all(&dir).unwrap();
+            TempDir(dir)
+        }
+        fn write(&self, scan: &str, text: &str) -> PathBuf {
+            let path = self.0.join(format!("{scan}{SUFFIX}"));
+            std::fs::write(&path, text).unwrap();
+            path
+        }
+    }
+
+    impl Drop for TempDir {
+        fn drop(&mut self) {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+
+    fn record(id: &str, xyz: [f64; 3], included: bool, unobstructed: &[bool]) -> String {
+        let mut pose = [0.0; 16];
+        (pose[3], pose[7], pose[11]) = (xyz[0], xyz[1], xyz[2]);
+        format!(
+            r#"{{"image_id": "{id}", "pose": {pose:?}, "included": {included}, "visible": {unobstructed:?}, "unobstructed": {unobstructed:?}, "height": 1.5}}"#
+        )
+    }
+
+    #[test]
+    fn official_rule_one_sided_flags_make_an_edge_and_excluded_viewpoints_vanish() {
+        let dir = TempDir::new("rule");
+        let records = [
+            record("a", [0.0, 0.0, 0.0], true, &[false, true, false, true]),
+            record("x", [5.0, 0.0, 0.0], false, &[true, false, true, false]),
+            record("b", [0.0, 3.0, 4.0], true, &[false, true, false, false]),
+            // only d lists a: still an undirected edge
+            record("d", [0.0, 1.0, 0.0], true, &[true, false, false, false]),
+        ];
+        dir.write("s", &format!("[{}]", records.join(",")));
+        let world = World::load(&dir.0, None).unwrap();
+        let g = world.scan("s").unwrap();
+        assert_eq!(g.viewpoints, vec!["a", "b", "d"]);
+        assert_eq!(g.edges(), vec![(0, 2)]);
+        assert_eq!(g.distance(0, 2), 1.0);
+        assert!(g.distance(0, 1).is_infinite());
+        assert!(g.is_walk(&[0, 2, 2, 0]));
+        assert!(!g.is_walk(&[0, 1]));
+        assert!(!g.is_walk(&[]));
+    }
+
+    #[test]
+    fn load_errors_name_the_culprit() {
+        let dir = TempDir::new("errors");
+        let err = World::load(&dir.0.join("absent"), None).unwrap_err();
+        assert!(matches!(err, CoreError::Io { .. }), "{err}");
+        let err = World::load(&dir.0, None).unwrap_err().to_string();
+        assert!(err.contains("no *_connectivity.json files"), "{err}");
+
+        let path = dir.write("bad", "[{");
+        let err = World::load(&dir.0, None).unwrap_err().to_string();
+        assert!(
+            err.contains(&path.display().to_string()) && err.contains("malformed"),
+            "{err}"
+        );
+
+        let short =
+            r#"[{"image_id": "v", "pose": [1, 2], "included": true, "unobstructed": [false]}]"#;
+        dir.write("bad", short);
+        let err = World::load(&dir.0, None).unwrap_err().to_string();
+        assert!(
+            err.contains("viewpoint 'v' has a pose of 2 numbers"),
+            "{err}"
+        );
+
+        let err = World::load(&dir.0, Some(&["missing".to_string()])).unwrap_err();
+        assert!(
+            err.to_string().contains("missing_connectivity.json"),
+            "{err}"
+        );
+        assert!(matches!(
+            World::new_empty().scan("x"),
+            Err(CoreError::UnknownScan(_))
+        ));
+    }
+
+    impl World {
+        fn new_empty() -> Self {
+            World::default()
+        }
+    }
 }

@@ -1,6 +1,10 @@
 //! Thin pyo3 layer over `altr-core`: converts types, releases the GIL, maps errors.
 
 mod errors;
+mod metrics;
+mod mining;
+mod navigation;
+mod rewards;
 mod world;
 
 use pyo3::prelude::*;
@@ -9,5 +13,11 @@ use pyo3::prelude::*;
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<world::World>()?;
     m.add_function(wrap_pyfunction!(world::load_world, m)?)?;
+    m.add_class::<navigation::Navigable>()?;
+    m.add_function(wrap_pyfunction!(metrics::episode_metrics, m)?)?;
+    m.add_function(wrap_pyfunction!(rewards::step_rewards, m)?)?;
+    m.add_function(wrap_pyfunction!(mining::mine_negatives, m)?)?;
+    m.add_function(wrap_pyfunction!(mining::mine_negatives_arrays, m)?)?;
+    m.add_class::<mining::MinedNegativeArrays>()?;
     Ok(())
 }

@@ -1,0 +1,21 @@
+"""R2R data formats: splits, vocabulary, word vectors, visual features, the embedded world.
+
+See `altr.data.dataset.DataDir` for the directory layout and `python -m altr.data --help` for
+the command line (generate / check / features).
+"""
+
+from altr.data.dataset import DataDir, embedded_data_dir
+from altr.data.orientation import view_orientations
+from altr.data.records import Instruction, PathRecord, RecordError
+from altr.data.vocab import Vocab, tokenize
+
+__all__ = [
+    "DataDir",
+    "Instruction",
+    "PathRecord",
+    "RecordError",
+    "Vocab",
+    "embedded_data_dir",
+    "tokenize",
+    "view_orientations",
+]

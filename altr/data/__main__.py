@@ -1,0 +1,97 @@
+"""Command line of altr.data:
+
+python -m altr.data generate OUT_DIR [--size smoke|default|large] [--seed N]
+python -m altr.data check DATA_DIR [--source tsv|hdf5|objects] [--path FILE]
+python -m altr.data features DATA_DIR --source objects | tsv PATH | hdf5 PATH
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+
+def _generate(args: argparse.Namespace) -> int:
+    from altr.data.generate import generate_world
+
+    out = generate_world(Path(args.out_dir), args.size, args.seed)
+    print(f"generated a {args.size} world (seed {args.seed}) in {out}")
+    return 0
+
+
+def _check(args: argparse.Namespace) -> int:
+    from altr.data.check import check_data_dir, format_report
+
+    report = check_data_dir(args.data_dir, source=args.source, path=args.path)
+    print(format_report(report))
+    return 0 if report.ok else 1
+
+
+def _features(args: argparse.Namespace) -> int:
+    from altr.data.dataset import DataDir
+
+    source, path = args.source[0], (args.source[1] if len(args.source) > 1 else None)
+    if len(args.source) > 2 or (source == "objects") != (path is None):
+        print(
+            "error: use --source objects, --source tsv PATH or --source hdf5 PATH", file=sys.stderr
+        )
+        return 2
+    options = {"workers": args.workers} if source == "objects" else {}
+    started = time.perf_counter()
+    store = DataDir(args.data_dir).features(source, path, progress=True, **options)
+    print(f"{store!r}: ready in {time.perf_counter() - started:.1f} s")
+    meta = getattr(store, "meta", {})
+    for key, value in meta.items():
+        print(f"  {key}: {value}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m altr.data", description="R2R data tools of altr"
+    )
+    commands = parser.add_subparsers(dest="command", required=True)
+
+    generate = commands.add_parser(
+        "generate", help="write an embedded (generated) world in the R2R layout"
+    )
+    generate.add_argument("out_dir")
+    generate.add_argument("--size", choices=("smoke", "default", "large"), default="default")
+    generate.add_argument("--seed", type=int, default=0)
+    generate.set_defaults(run=_generate)
+
+    check = commands.add_parser("check", help="validate a data directory and print statistics")
+    check.add_argument("data_dir")
+    check.add_argument(
+        "--source", choices=("objects", "tsv", "hdf5"), help="check coverage of this feature store"
+    )
+    check.add_argument("--path", help="feature file for --source tsv/hdf5")
+    check.set_defaults(run=_check)
+
+    features = commands.add_parser("features", help="build the memory-mapped feature cache")
+    features.add_argument("data_dir")
+    features.add_argument(
+        "--source",
+        nargs="+",
+        required=True,
+        metavar=("SOURCE", "PATH"),
+        help="objects | tsv PATH | hdf5 PATH",
+    )
+    features.add_argument(
+        "--workers", type=int, default=None, help="processes for --source objects"
+    )
+    features.set_defaults(run=_features)
+
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except (OSError, ValueError, KeyError) as err:
+        message = err.args[0] if isinstance(err, KeyError) and err.args else err
+        print(f"error: {message}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,222 @@
+"""`PretrainConfig`: the one flat, typed configuration of auxiliary-task pre-training, and its
+scale presets.
+
+Presets ("smoke", "default", "paper") set sizes and budgets; any field can be overridden.
+"paper" uses the sizes and optimiser of Sec. 6.1 (2x256 BiLSTM, 300-d GloVe, 2x512 visual
+LSTM, 128-unit cross-modal layers, momentum SGD lr 1e-2 decayed by 0.8 every 0.5 M steps).
+The paper gives neither the batch size nor the number of steps; we choose 32 instructions per
+batch (each with its positive and 10 negatives, 352 pairs) and 1.5 M steps. At every scale
+the learning rate decays by `lr_decay` every `lr_decay_every` steps, and `lr_decay_every = 0`
+means steps // 3 (0.5 M of 1.5 M at paper scale), so smaller budgets see the same schedule
+shape.
+
+The small presets ("smoke", "default") deviate on purpose, and say so here: Adam (lr 3e-3)
+instead of momentum SGD, cosine alignment (`cosine`, see altr.models.two_tower) and
+class-balanced BCE (`balance_classes`). Measured on the smoke world: with the paper's recipe
+the CMA loss stays at 0.305 (the entropy of the 1:10 label prior) for the 300 steps such a
+run has, and the AUC at 0.5; the paper's 1.5 M steps are not a budget a test can afford.
+
+Alignment score for AUC (`score`): "auto" uses the CMA logit when CMA is trained, otherwise
+(the NVS-only row of Table 3) the NVS-derived path score of altr.models.two_tower, since an
+untrained CMA head would only measure its random initialisation.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any
+
+TASKS = ("cma", "nvs")
+NEGATIVE_KINDS = ("ps", "pr", "rw")
+SCORE_KINDS = ("auto", "cma", "nvs")
+
+# Fields that do not change what is computed: they may differ when a run is resumed.
+NON_SEMANTIC = ("progress", "resume", "out_dir", "data_dir")
+
+
+@dataclass
+class PretrainConfig:
+    data_dir: str = ""
+    out_dir: str = ""
+    scale: str = "default"  # the preset these values started from (recorded, not used)
+    # What is trained
+    tasks: tuple[str, ...] = ("cma", "nvs")
+    negatives: tuple[str, ...] = ("ps", "pr", "rw")
+    n_ps: int = 4  # negatives per positive of each kind (paper: 4 PS, 3 RW, 3 PR)
+    n_rw: int = 3
+    n_pr: int = 3
+    min_distance: float = 5.0  # RW threshold in metres (paper: 5 m)
+    balance_classes: bool = False  # weigh positive pairs by the negatives per positive in the BCE
+    alpha: float = 0.5  # alpha * L_alignment + (1 - alpha) * L_coherence
+    score: str = "auto"  # alignment score used for AUC: auto = cma if trained, else nvs
+    # Inputs
+    feature_source: str = "objects"
+    feature_path: str = ""  # "" = the source's default location
+    prefetch_mb: float = 1024.0  # features of the used scans are loaded into memory below this
+    max_tokens: int = 80
+    max_train_instructions: int = 0  # 0 = all
+    # Model sizes
+    embed_dim: int = 300
+    text_hidden: int = 256
+    text_layers: int = 2
+    text_out: int = 512
+    visual_hidden: int = 512
+    visual_layers: int = 2
+    attn_dim: int = 128
+    cross_dim: int = 128
+    nvs_ks: tuple[int, ...] = (1, 2)
+    feature_norm: bool = True  # standardise features per dimension (train-scan statistics)
+    cosine: bool = False  # CMA on L2-normalised projections x learned temperature (not the paper)
+    temperature: float = 5.0
+    # Optimisation
+    optimizer: str = "sgd"  # "sgd" (momentum SGD, the paper) or "adam"
+    batch_instructions: int = 32
+    steps: int = 1_500_000
+    lr: float = 1e-2
+    momentum: float = 0.9
+    lr_decay: float = 0.8
+    lr_decay_every: int = 0  # 0 = steps // 3
+    grad_clip: float = 5.0  # max global gradient norm; 0 = no clipping
+    # Validation (PR + RW negatives only, as the paper; mined once with val_seed)
+    val_splits: tuple[str, ...] = ("val_seen", "val_unseen")
+    val_n_pr: int = 3
+    val_n_rw: int = 3
+    val_seed: int = 0
+    val_max_instructions: int = 0  # 0 = all; else the first N instructions of each split
+    eval_every: int = 0  # 0 = only at the end
+    # Run
+    seed: int = 0
+    threads: int = 1
+    mine_threads: int = 1
+    device: str = "cpu"
+    checkpoint_every: int = 1000
+    log_every: int = 10
+    resume: bool = True
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        for name in ("tasks", "negatives", "nvs_ks", "val_splits"):
+            value = getattr(self, name)
+            if isinstance(value, str):
+                value = [v for v in value.split(",") if v]
+            setattr(self, name, tuple(value))
+        self.validate()
+
+    def validate(self) -> None:
+        def bad(msg: str) -> None:
+            raise ValueError(f"PretrainConfig: {msg}")
+
+        if not self.tasks or set(self.tasks) - set(TASKS) or len(set(self.tasks)) != len(self.tasks):
+            bad(f"tasks must be a non-empty subset of {TASKS}, got {self.tasks}")
+        if not self.negatives or set(self.negatives) - set(NEGATIVE_KINDS) or len(set(self.negatives)) != len(self.negatives):
+            bad(f"negatives must be a non-empty subset of {NEGATIVE_KINDS}, got {self.negatives}")
+        if self.optimizer not in ("sgd", "adam"):
+            bad(f"optimizer must be 'sgd' or 'adam', got {self.optimizer!r}")
+        if not self.temperature > 0:
+            bad(f"temperature must be > 0, got {self.temperature}")
+        if self.score not in SCORE_KINDS:
+            bad(f"score must be one of {SCORE_KINDS}, got {self.score!r}")
+        if self.score == "nvs" and "nvs" not in self.tasks:
+            bad("score 'nvs' needs the nvs task")
+        if sum(self.negative_counts().values()) < 1:
+            bad("no negatives per positive: raise n_ps / n_rw / n_pr for the chosen kinds")
+        if not self.nvs_ks or any(k < 1 for k in self.nvs_ks):
+            bad(f"nvs_ks must be positive offsets, got {self.nvs_ks}")
+        if not 0.0 <= self.alpha <= 1.0:
+            bad(f"alpha must be in [0, 1], got {self.alpha}")
+        positive = ("embed_dim", "text_hidden", "text_layers", "text_out", "visual_hidden", "visual_layers",
+                    "attn_dim", "cross_dim", "batch_instructions", "steps", "threads", "mine_threads",
+                    "checkpoint_every", "log_every", "max_tokens")
+        for name in positive:
+            if getattr(self, name) < 1:
+                bad(f"{name} must be >= 1, got {getattr(self, name)}")
+        if self.checkpoint_every % self.log_every:
+            # a resumed run restarts its logging window at the checkpoint: keep windows aligned
+            bad(f"checkpoint_every ({self.checkpoint_every}) must be a multiple of log_every ({self.log_every})")
+        for name in ("lr", "momentum", "lr_decay", "grad_clip", "prefetch_mb", "min_distance"):
+            value = getattr(self, name)
+            if not value >= 0.0:  # also rejects NaN
+                bad(f"{name} must be >= 0, got {value}")
+        for name in ("n_ps", "n_rw", "n_pr", "val_n_pr", "val_n_rw", "lr_decay_every", "eval_every",
+                     "max_train_instructions", "val_max_instructions"):
+            if getattr(self, name) < 0:
+                bad(f"{name} must be >= 0, got {getattr(self, name)}")
+
+    # -- derived values ----------------------------------------------------------------
+    def negative_counts(self) -> dict[str, int]:
+        """Negatives per positive of each kind used for training (0 for kinds not chosen)."""
+        counts = {"ps": self.n_ps, "rw": self.n_rw, "pr": self.n_pr}
+        return {k: (n if k in self.negatives else 0) for k, n in counts.items()}
+
+    def decay_every(self) -> int:
+        return self.lr_decay_every or max(1, self.steps // 3)
+
+    def score_kind(self) -> str:
+        if self.score != "auto":
+            return self.score
+        return "cma" if "cma" in self.tasks else "nvs"
+
+    # -- (de)serialisation ---------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        d = dataclasses.asdict(self)
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in d.items()}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> PretrainConfig:
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(d) - known)
+        if unknown:
+            raise ValueError(f"PretrainConfig: unknown key(s) {unknown}")
+        return cls(**d)
+
+    @classmethod
+    def from_json(cls, path: str | Path) -> PretrainConfig:
+        path = Path(path)
+        try:
+            data = json.loads(path.read_text())
+        except FileNotFoundError:
+            raise FileNotFoundError(f"{path}: config file not found") from None
+        except json.JSONDecodeError as err:
+            raise ValueError(f"{path}: malformed JSON ({err})") from None
+        if not isinstance(data, dict):
+            raise ValueError(f"{path}: a config must be a JSON object")
+        try:
+            return cls.from_dict(data)
+        except (TypeError, ValueError) as err:
+            raise ValueError(f"{path}: {err}") from None
+
+    @classmethod
+    def preset(cls, scale: str, **overrides: Any) -> PretrainConfig:
+        """The preset `scale` with `overrides` applied (unknown keys are an error)."""
+        if scale not in PRESETS:
+            raise ValueError(f"unknown scale {scale!r}; choose from {sorted(PRESETS)}")
+        return cls.from_dict({**PRESETS[scale], "scale": scale, **overrides})
+
+
+PRESETS: dict[str, dict[str, Any]] = {
+    # Seconds on one CPU core: small towers, a short run, few validation pairs. Adam, cosine
+    # alignment and class-balanced BCE: with the paper's momentum SGD, plain dot product and
+    # 1:10 BCE the score sits at the constant-prior plateau for the whole of such short runs
+    # (measured: loss 0.305 = entropy of the 1:11 prior after 300 steps, AUC ~0.5).
+    "smoke": dict(text_hidden=64, text_out=64, visual_hidden=64, attn_dim=32, cross_dim=32,
+                  batch_instructions=16, steps=300, optimizer="adam", lr=3e-3, cosine=True,
+                  balance_classes=True, checkpoint_every=100, log_every=10, val_max_instructions=60),
+    # One table row on the embedded default world in a few CPU minutes (same recipe).
+    "default": dict(text_hidden=64, text_out=128, visual_hidden=128, attn_dim=64, cross_dim=64,
+                    batch_instructions=16, steps=1000, optimizer="adam", lr=3e-3, cosine=True,
+                    balance_classes=True, checkpoint_every=250, log_every=25),
+    # The paper's sizes and optimiser (Sec. 6.1); batch size and step count are our choice.
+    "paper": dict(batch_instructions=32, steps=1_500_000, optimizer="sgd", lr=1e-2, checkpoint_every=5000,
+                  log_every=100),
+}
+
+
+def _defaults_are_valid() -> None:  # executed at import: a broken preset fails loudly
+    for scale in PRESETS:
+        PretrainConfig.preset(scale)
+
+
+_defaults_are_valid()

@@ -1,0 +1,157 @@
+"""Regenerate the paper's tables and write results/REPORT.md.
+
+    python -m altr.reproduce [--data-dir DIR] [--scale default] [--tables 1,3,fig3] [--out DIR]
+
+Runs the table scripts registered in `paper_tables.TABLES` in-process, sharing one run cache
+(<out>/runs/ unless --cache), so a configuration two tables need is trained once. Each
+table writes <out>/<name>/<name>.csv, .md and environment.json; REPORT.md collects them with
+our numbers beside the paper's and the ordering checks. A table that fails is reported (with
+its error) and the others still run; the exit status is then 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import importlib
+import sys
+import time
+import traceback
+from collections.abc import Sequence
+from types import ModuleType
+
+from paper_tables import TABLES
+from paper_tables.common import (
+    RESULTS_DIR,
+    TableOptions,
+    TableResult,
+    add_common_arguments,
+    environment,
+    markdown_table,
+    render_markdown,
+    resolve_data_dir,
+    resolve_device,
+)
+from paper_tables.run_cache import RunCache
+
+
+def table_module(key: str) -> ModuleType:
+    if key not in TABLES:
+        raise KeyError(f"unknown table {key!r}; registered: {', '.join(TABLES)}")
+    return importlib.import_module(TABLES[key])
+
+
+def parse_tables(spec: str) -> list[str]:
+    keys = [k.strip() for k in spec.split(",") if k.strip()]
+    if not keys:
+        raise ValueError("--tables: empty list")
+    for key in keys:
+        if key not in TABLES:
+            raise ValueError(f"--tables: unknown table {key!r}; registered: {', '.join(TABLES)}")
+    return keys
+
+
+def parse_args(argv: Sequence[str] | None) -> tuple[TableOptions, list[str]]:
+    parser = argparse.ArgumentParser(prog="python -m altr.reproduce", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_common_arguments(parser)
+    parser.add_argument("--tables", default=",".join(TABLES),
+                        help="comma-separated keys of paper_tables.TABLES (default: all)")
+    args = parser.parse_args(argv)
+    try:
+        tables = parse_tables(args.tables)
+    except ValueError as err:
+        parser.error(str(err))
+    out = (args.out or RESULTS_DIR).resolve()
+    options = TableOptions(data_dir=resolve_data_dir(args.data_dir), out=out,
+                           cache_dir=(args.cache or out / "runs").resolve(), scale=args.scale,
+                           seed=args.seed, device=resolve_device(args.device),
+                           fresh=args.fresh)
+    return options, tables
+
+
+@dataclasses.dataclass
+class TableOutcome:
+    key: str
+    result: TableResult | None
+    error: str | None
+    wall_s: float
+
+
+def reproduce(options: TableOptions, tables: Sequence[str], cache: RunCache,
+              echo: bool = True) -> list[TableOutcome]:
+    outcomes = []
+    for key in tables:
+        module = table_module(key)
+        table_options = dataclasses.replace(options, out=options.out / module.NAME)
+        start = time.perf_counter()
+        try:
+            result, error = module.run(table_options, cache), None
+        except Exception:  # one broken table must not hide the others' numbers
+            result, error = None, traceback.format_exc()
+        outcome = TableOutcome(key, result, error, time.perf_counter() - start)
+        outcomes.append(outcome)
+        if echo:
+            print(render_markdown(result) if result else f"table {key} FAILED:\n{error}",
+                  flush=True)
+    return outcomes
+
+
+def report_markdown(outcomes: Sequence[TableOutcome], options: TableOptions,
+                    cache: RunCache, total_s: float) -> str:
+    env = environment(options)
+    git = env["git"]
+    lines = ["# altr: reproduced tables", "",
+             f"- data: `{env['data_dir']}`; scale `{env['scale']}`; seed {env['seed']}",
+             f"- device {env['device']}; torch {env['torch']} ({env['torch_threads']} threads);"
+             f" numpy {env['numpy']}; python {env['python']}",
+             f"- git {git['revision']}{' (uncommitted changes)' if git['dirty'] else ''}; "
+             f"written {env['written_at']}; total wall time {total_s:.0f} s", ""]
+    checks = [(o.key, c) for o in outcomes if o.result for c in o.result.checks]
+    if checks:
+        lines += ["## Orderings at a glance", "", markdown_table(
+            ["table", "claim", "split", "paper", "ours"],
+            [{"table": key, "claim": c.claim, "split": c.split, "paper": c.paper_holds,
+              "ours": c.ours_holds} for key, c in checks]), ""]
+    for outcome in outcomes:
+        if outcome.result is None:
+            lines += [f"## Table {outcome.key}: FAILED", "", "```", outcome.error or "", "```",
+                      ""]
+            continue
+        files = ", ".join(f"`{p.relative_to(options.out)}`" if p.is_relative_to(options.out)
+                          else f"`{p}`" for p in outcome.result.files.values())
+        lines += [render_markdown(outcome.result), f"Files: {files}; "
+                  f"table wall time {outcome.wall_s:.0f} s.", ""]
+    runs, seen = [], set()
+    for record in cache.used:
+        if record.key in seen:
+            continue
+        seen.add(record.key)
+        stale = record.git.get("revision") != git["revision"]
+        runs.append({"run": record.label, "key": record.key, "train wall s": record.wall_s,
+                     "from cache": record.reused,
+                     "trained at git": record.git.get("revision", "?")[:10]
+                     + (" (other revision)" if stale else "")})
+    if runs:
+        lines += ["## Pre-training runs", "", markdown_table(
+            ["run", "key", "train wall s", "from cache", "trained at git"], runs), ""]
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    options, tables = parse_args(argv)
+    cache = RunCache(options.cache_dir, fresh=options.fresh)
+    start = time.perf_counter()
+    outcomes = reproduce(options, tables, cache)
+    total = time.perf_counter() - start
+    options.out.mkdir(parents=True, exist_ok=True)
+    report = options.out / "REPORT.md"
+    report.write_text(report_markdown(outcomes, options, cache, total))
+    failed = [o.key for o in outcomes if o.result is None]
+    print(f"wrote {report} ({total:.0f} s)" + (f"; FAILED: {', '.join(failed)}" if failed
+                                               else ""))
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

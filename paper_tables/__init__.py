@@ -1,0 +1,13 @@
+"""Scripts that regenerate the paper's tables and figures, one module per table.
+
+Each module defines NAME (its output file stem), TITLE and `run(options, cache) ->
+TableResult` (paper_tables.common), plus `main(argv)` for `python -m paper_tables.<module>`.
+`python -m altr.reproduce` runs the modules listed in TABLES in order; a new table plugs in
+with one line here.
+"""
+
+TABLES: dict[str, str] = {
+    "1": "paper_tables.table1_negative_mining",
+    "3": "paper_tables.table3_tasks",
+    "fig3": "paper_tables.figure3_alignment",
+}

@@ -1,0 +1,290 @@
+"""What every paper-table script shares: its options, the ordering checks that compare our
+numbers with the paper's claims, and the writers for the CSV / markdown / environment files.
+
+The ordering checks are pure functions over plain dicts, so they are tested on synthetic
+numbers; a claim such as "CMA+NVS > CMA > NVS" is written as the pairs it implies,
+(("cma+nvs", "cma"), ("cma", "nvs")), each read "first beats second".
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import platform
+import subprocess
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from altr.paths import REPO_ROOT
+
+RESULTS_DIR = REPO_ROOT / "results"
+DEFAULT_DATA_DIR = "embedded:default"
+
+
+@dataclass(frozen=True)
+class TableOptions:
+    """Resolved command-line options of one table script (or of `altr.reproduce`)."""
+
+    data_dir: Path
+    out: Path
+    cache_dir: Path
+    scale: str = "default"
+    seed: int = 0
+    device: str = "cpu"
+    fresh: bool = False  # retrain even when the run cache holds a matching run
+
+
+def resolve_data_dir(spec: str) -> Path:
+    """`embedded:<size>` (a generated world, made once into the cache), `real` (the shared
+    R2R data) or a directory in the R2R layout."""
+    if spec.startswith("embedded:"):
+        from altr.data import embedded_data_dir
+
+        return Path(embedded_data_dir(spec.split(":", 1)[1]))
+    if spec == "real":
+        from altr.paths import shared_data_dir
+
+        found = shared_data_dir()
+        if found is None:
+            raise FileNotFoundError("--data-dir real: no real R2R data (set ALTR_DATA)")
+        return found
+    path = Path(spec).expanduser().resolve()
+    if not (path / "connectivity").is_dir():
+        raise FileNotFoundError(f"--data-dir {spec}: no connectivity/ directory in {path}")
+    return path
+
+
+def resolve_device(device: str) -> str:
+    """`auto` means CUDA when torch sees a GPU, else CPU; anything else is passed through."""
+    if device != "auto":
+        return device
+    import torch
+
+    return "cuda" if torch.cuda.is_available() else "cpu"
+
+
+def add_common_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--data-dir", default=DEFAULT_DATA_DIR,
+                        help="a directory in the R2R layout, 'real' (shared R2R data) or "
+                             "'embedded:<smoke|default|large>' (default: %(default)s)")
+    parser.add_argument("--scale", default="default", choices=("smoke", "default", "paper"))
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--out", type=Path, default=None,
+                        help="output directory (default: results/<table>/ in the repository)")
+    parser.add_argument("--cache", type=Path, default=None,
+                        help="run cache directory (default: results/runs/ in the repository)")
+    parser.add_argument("--device", default="auto", help="torch device, or 'auto'")
+    parser.add_argument("--fresh", action="store_true", help="retrain even if cached")
+
+
+def parse_table_options(argv: Sequence[str] | None, table: str, module: str,
+                        description: str) -> TableOptions:
+    """The options of a single table script; its outputs go to `--out` or results/<table>/."""
+    parser = argparse.ArgumentParser(prog=f"python -m {module}", description=description)
+    add_common_arguments(parser)
+    args = parser.parse_args(argv)
+    return TableOptions(
+        data_dir=resolve_data_dir(args.data_dir),
+        out=(args.out or RESULTS_DIR / table).resolve(),
+        cache_dir=(args.cache or RESULTS_DIR / "runs").resolve(),
+        scale=args.scale,
+        seed=args.seed,
+        device=resolve_device(args.device),
+        fresh=args.fresh,
+    )
+
+
+# ----------------------------------------------------------------------------- orderings
+
+
+@dataclass(frozen=True)
+class OrderingCheck:
+    """One claim of the paper, tested on the paper's numbers and on ours.
+
+    `margin` is min(first - second) over the claim's pairs: positive when the claim holds,
+    and how close it came otherwise (small margins on a small world are noise)."""
+
+    claim: str
+    split: str
+    paper_holds: bool
+    ours_holds: bool
+    paper_margin: float  # nan where the paper's claim is qualitative (Figure 3)
+    ours_margin: float
+    margin_format: str = "+.1f"
+
+
+def ordering_margin(values: Mapping[str, float], pairs: Sequence[tuple[str, str]]) -> float:
+    """min over pairs (a, b) of values[a] - values[b]; the claim "a beats b for every pair"
+    holds exactly when this is > 0 (ties do not count as beating)."""
+    if not pairs:
+        raise ValueError("an ordering claim needs at least one (better, worse) pair")
+    margins = []
+    for better, worse in pairs:
+        for name in (better, worse):
+            if name not in values:
+                raise KeyError(f"ordering check: no value for {name!r} (have {sorted(values)})")
+            if not math.isfinite(values[name]):
+                raise ValueError(f"ordering check: value for {name!r} is {values[name]}")
+        margins.append(values[better] - values[worse])
+    return min(margins)
+
+
+def ordering_holds(values: Mapping[str, float], pairs: Sequence[tuple[str, str]]) -> bool:
+    return ordering_margin(values, pairs) > 0.0
+
+
+def chain(*names: str) -> tuple[tuple[str, str], ...]:
+    """`chain("a", "b", "c")` is the claim a > b > c as pairs ((a, b), (b, c))."""
+    if len(names) < 2:
+        raise ValueError("a chain needs at least two names")
+    return tuple(zip(names[:-1], names[1:], strict=False))
+
+
+def check_ordering(claim: str, split: str, pairs: Sequence[tuple[str, str]],
+                   paper: Mapping[str, float], ours: Mapping[str, float]) -> OrderingCheck:
+    paper_margin = ordering_margin(paper, pairs)
+    ours_margin = ordering_margin(ours, pairs)
+    return OrderingCheck(claim=claim, split=split, paper_holds=paper_margin > 0,
+                         ours_holds=ours_margin > 0, paper_margin=paper_margin,
+                         ours_margin=ours_margin)
+
+
+# ------------------------------------------------------------------------------- results
+
+
+@dataclass
+class TableResult:
+    """A finished table: rows are dicts over `columns` (numbers as floats, percentages for
+    AUC), plus the ordering checks, free-text notes and the runs it used."""
+
+    name: str
+    title: str
+    columns: list[str]
+    rows: list[dict[str, Any]]
+    checks: list[OrderingCheck] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+    runs: list[dict[str, Any]] = field(default_factory=list)
+    files: dict[str, Path] = field(default_factory=dict)
+    wall_s: float = 0.0
+
+    def markdown(self) -> str:
+        return render_markdown(self)
+
+
+def format_cell(value: Any) -> str:
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float):
+        return "nan" if math.isnan(value) else f"{value:.1f}"
+    if value is None:
+        return "-"
+    return str(value)
+
+
+def markdown_table(columns: Sequence[str], rows: Sequence[Mapping[str, Any]]) -> str:
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    for row in rows:
+        lines.append("| " + " | ".join(format_cell(row.get(c)) for c in columns) + " |")
+    return "\n".join(lines)
+
+
+def _verdict(holds: bool, margin: float, margin_format: str) -> str:
+    if math.isnan(margin):
+        return f"{format_cell(holds)} (qualitative)"
+    return f"{format_cell(holds)} ({margin:{margin_format}})"
+
+
+def checks_markdown(checks: Sequence[OrderingCheck]) -> str:
+    rows = [{"claim": c.claim, "split": c.split,
+             "paper holds": _verdict(c.paper_holds, c.paper_margin, c.margin_format),
+             "ours holds": _verdict(c.ours_holds, c.ours_margin, c.margin_format)}
+            for c in checks]
+    return markdown_table(["claim", "split", "paper holds", "ours holds"], rows)
+
+
+def render_markdown(result: TableResult, heading_level: int = 2) -> str:
+    parts = [f"{'#' * heading_level} {result.title}", "", markdown_table(result.columns,
+                                                                         result.rows)]
+    if result.checks:
+        parts += ["", "Orderings claimed by the paper (in brackets: the smallest winning gap; "
+                  "negative when the claim fails):", "", checks_markdown(result.checks)]
+    if result.notes:
+        parts += [""] + [f"- {note}" for note in result.notes]
+    if result.runs:
+        parts += ["", "Runs: " + ", ".join(
+            f"{r['label']} {r['wall_s']:.0f} s{' (cached)' if r['reused'] else ''}"
+            for r in result.runs)]
+    return "\n".join(parts) + "\n"
+
+
+def write_csv(path: Path, columns: Sequence[str], rows: Sequence[Mapping[str, Any]]) -> None:
+    """Numbers are written at full precision (the markdown rounds, the CSV does not)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=list(columns), extrasaction="raise")
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({c: ("" if row.get(c) is None else row.get(c)) for c in columns})
+
+
+def git_revision() -> dict[str, Any]:
+    """HEAD of the checkout and whether the tree has uncommitted changes (read-only git)."""
+    try:
+        head = subprocess.run(["git", "-C", str(REPO_ROOT), "rev-parse", "HEAD"],
+                              capture_output=True, text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(REPO_ROOT), "status", "--porcelain",
+                                "--untracked-files=no"],
+                               capture_output=True, text=True, check=True).stdout.strip()
+        return {"revision": head, "dirty": bool(dirty)}
+    except (OSError, subprocess.CalledProcessError):
+        return {"revision": "unknown", "dirty": None}
+
+
+def environment(options: TableOptions) -> dict[str, Any]:
+    import numpy
+    import torch
+
+    device_name = options.device
+    if options.device.startswith("cuda") and torch.cuda.is_available():
+        device_name = f"{options.device} ({torch.cuda.get_device_name(options.device)})"
+    return {
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "torch": torch.__version__,
+        "numpy": numpy.__version__,
+        "torch_threads": torch.get_num_threads(),
+        "device": device_name,
+        "git": git_revision(),
+        "seed": options.seed,
+        "scale": options.scale,
+        "data_dir": str(options.data_dir),
+        "run_cache": str(options.cache_dir),
+        "written_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+    }
+
+
+def write_table(result: TableResult, options: TableOptions) -> TableResult:
+    """Write <out>/<name>.csv, <name>.md and environment.json (with wall time per run)."""
+    out = options.out
+    out.mkdir(parents=True, exist_ok=True)
+    csv_path, md_path, env_path = (out / f"{result.name}.csv", out / f"{result.name}.md",
+                                   out / "environment.json")
+    write_csv(csv_path, result.columns, result.rows)
+    md_path.write_text(result.markdown())
+    env = environment(options)
+    env.update(table=result.name, table_wall_s=result.wall_s, runs=result.runs)
+    env_path.write_text(json.dumps(env, indent=2, sort_keys=True, default=str) + "\n")
+    result.files.update(csv=csv_path, markdown=md_path, environment=env_path)
+    return result
+
+
+def as_percent(auc: float, what: str) -> float:
+    """The trainer reports AUC in [0, 1]; tables use the paper's percentages."""
+    if not (math.isfinite(auc) and 0.0 <= auc <= 1.0):
+        raise ValueError(f"{what}: AUC {auc!r} is not a number in [0, 1]")
+    return 100.0 * auc

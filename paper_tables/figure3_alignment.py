@@ -1,0 +1,211 @@
+"""Figure 3: the alignment matrix A = H^X (H^V)^T (Eq. 12) of one instruction-path pair for a
+CMA model trained with all negatives and one trained with PS negatives only.
+
+    python -m paper_tables.figure3_alignment [--data-dir DIR] [--split val_unseen] [--index 0]
+
+The paper claims a diagonal pattern for all negatives and none for PS only. We measure it:
+diagonality(A) = Pearson correlation between a token's position and the path step it aligns
+with most (argmax over the row); 1 is a perfect monotone diagonal, about 0 no pattern.
+Besides the plotted pair we average it over the first --n-pairs pairs of the split, since a
+single pair is anecdotal.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from paper_tables.common import (
+    RESULTS_DIR,
+    OrderingCheck,
+    TableOptions,
+    TableResult,
+    add_common_arguments,
+    resolve_data_dir,
+    resolve_device,
+    write_csv,
+    write_table,
+)
+from paper_tables.paper_numbers import FIGURE3_CLAIM
+from paper_tables.run_cache import RunCache, run_entry
+
+NAME = "figure3"
+TITLE = "Figure 3: cross-modal alignment, all negatives vs PS only (CMA training)"
+COLUMNS = ["model", "diagonality_shown_pair", "diagonality_mean", "diagonality_std",
+           "n_pairs", "run_key"]
+MODELS: tuple[tuple[str, tuple[str, ...]], ...] = (("all", ("ps", "pr", "rw")), ("ps", ("ps",)))
+PANEL_TITLES = {"all": "(a) trained with PS, PR, RW negatives", "ps": "(b) PS negatives only"}
+FIGSIZE = (13.0, 7.0)
+DPI = 100
+
+AlignmentFn = Callable[[Path, Path, str, int], tuple[np.ndarray, list[str], list[str]]]
+
+
+def check_alignment_matrix(matrix: Any, what: str) -> np.ndarray:
+    array = np.asarray(matrix, dtype=np.float64)
+    if array.ndim != 2 or array.shape[0] < 2 or array.shape[1] < 2:
+        raise ValueError(f"{what}: alignment matrix must be [n_tokens >= 2, n_steps >= 2], "
+                         f"got shape {array.shape}")
+    if not np.isfinite(array).all():
+        raise ValueError(f"{what}: alignment matrix has non-finite entries")
+    return array
+
+
+def diagonality(matrix: Any) -> float:
+    """Pearson correlation of token position with its argmax path step. When every token
+    aligns best with the same step there is no diagonal at all and the correlation is
+    undefined; we return 0.0 for it (documented convention, not a silent fallback)."""
+    array = check_alignment_matrix(matrix, "diagonality")
+    best_step = array.argmax(axis=1).astype(np.float64)
+    position = np.arange(array.shape[0], dtype=np.float64)
+    if best_step.std() == 0.0:
+        return 0.0
+    return float(np.corrcoef(position, best_step)[0, 1])
+
+
+def plot_alignment(panels: Sequence[tuple[str, np.ndarray, Sequence[str], Sequence[str]]],
+                   path: Path, figsize: tuple[float, float] = FIGSIZE, dpi: int = DPI) -> Path:
+    """One heatmap per (title, A, tokens, viewpoints): tokens down, path steps across,
+    darker = higher alignment as in the paper; dots mark each token's argmax step."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(panels), figsize=figsize, dpi=dpi, squeeze=False,
+                             layout="constrained")
+    for ax, (title, matrix, tokens, viewpoints) in zip(axes[0], panels, strict=True):
+        array = check_alignment_matrix(matrix, title)
+        if array.shape != (len(tokens), len(viewpoints)):
+            raise ValueError(f"{title}: A has shape {array.shape} but there are {len(tokens)} "
+                             f"tokens and {len(viewpoints)} viewpoints")
+        image = ax.imshow(array, cmap="Greys", aspect="auto", interpolation="nearest")
+        ax.plot(array.argmax(axis=1), np.arange(array.shape[0]), "o", color="tab:red",
+                markersize=3, label="argmax step")
+        ax.set_title(f"{title}\ndiagonality {diagonality(array):+.2f}", fontsize=10)
+        ax.set_xlabel("path step (viewpoint)")
+        ax.set_ylabel("instruction token")
+        ax.set_xticks(range(len(viewpoints)),
+                      [f"{i}\n{vp[:6]}" for i, vp in enumerate(viewpoints)], fontsize=6)
+        ax.set_yticks(range(len(tokens)), list(tokens), fontsize=max(3, min(7, 400 // len(tokens))))
+        ax.legend(loc="lower right", fontsize=7)
+        fig.colorbar(image, ax=ax, shrink=0.8, label="A (Eq. 12)")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)  # no bbox_inches="tight": the pixel size stays figsize * dpi
+    plt.close(fig)
+    return path
+
+
+def write_matrix_csv(path: Path, matrix: np.ndarray, tokens: Sequence[str],
+                     viewpoints: Sequence[str]) -> None:
+    columns = ["token"] + [f"step{i}:{vp}" for i, vp in enumerate(viewpoints)]
+    rows = [{"token": tok, **{c: float(v) for c, v in zip(columns[1:], row, strict=True)}}
+            for tok, row in zip(tokens, matrix, strict=True)]
+    write_csv(path, columns, rows)
+
+
+def _default_alignment_fn(device: str) -> AlignmentFn:
+    """altr.pretrain.alignment_matrix, with each model and data directory loaded once rather
+    than once per pair (it accepts a loaded Pretrained and a DataDir)."""
+    from altr.data import DataDir
+    from altr.pretrain import alignment_matrix, load_pretrained
+
+    models: dict[str, Any] = {}
+    worlds: dict[str, Any] = {}
+
+    def align(checkpoint: Path, data_dir: Path, split: str, index: int):
+        model = models.get(str(checkpoint))
+        if model is None:
+            model = models[str(checkpoint)] = load_pretrained(checkpoint, device)
+        data = worlds.get(str(data_dir))
+        if data is None:
+            data = worlds[str(data_dir)] = DataDir(data_dir)
+        return alignment_matrix(model, data, split, index, device=device)
+
+    return align
+
+
+def _count_pairs(data_dir: Path, split: str) -> int:
+    from altr.data import DataDir
+
+    return len(DataDir(data_dir).instructions(split))
+
+
+def run(options: TableOptions, cache: RunCache, split: str = "val_unseen", index: int = 0,
+        n_pairs: int = 20, alignment_fn: AlignmentFn | None = None,
+        count_pairs: Callable[[Path, str], int] = _count_pairs) -> TableResult:
+    start = time.perf_counter()
+    options.out.mkdir(parents=True, exist_ok=True)
+    align = alignment_fn or _default_alignment_fn(options.device)
+    available = count_pairs(options.data_dir, split)
+    if not 0 <= index < available:
+        raise IndexError(f"figure 3: --index {index} out of range for {split} "
+                         f"({available} instruction-path pairs)")
+    n_pairs = min(n_pairs, available)
+    records, panels, rows = {}, [], []
+    for model, negatives in MODELS:
+        record = cache.pretrain(options, ("cma",), negatives,
+                                label=f"cma/{'+'.join(n.upper() for n in negatives)}")
+        records[model] = record
+        matrix, tokens, viewpoints = align(record.checkpoint, options.data_dir, split, index)
+        matrix = check_alignment_matrix(matrix, f"{model} model, {split}[{index}]")
+        panels.append((PANEL_TITLES[model], matrix, tokens, viewpoints))
+        np.save(options.out / f"{NAME}_alignment_{model}.npy", matrix)
+        write_matrix_csv(options.out / f"{NAME}_alignment_{model}.csv", matrix, tokens,
+                         viewpoints)
+        scores = [diagonality(align(record.checkpoint, options.data_dir, split, i)[0])
+                  for i in range(n_pairs)]
+        rows.append({"model": model, "diagonality_shown_pair": diagonality(matrix),
+                     "diagonality_mean": float(np.mean(scores)),
+                     "diagonality_std": float(np.std(scores)), "n_pairs": n_pairs,
+                     "run_key": record.key})
+    png = plot_alignment(panels, options.out / f"{NAME}.png")
+    means = {row["model"]: row["diagonality_mean"] for row in rows}
+    margin = means["all"] - means["ps"]
+    check = OrderingCheck(claim="all-negatives A more diagonal than PS-only A (mean "
+                                "diagonality)", split=split, paper_holds=True,
+                          ours_holds=margin > 0, paper_margin=float("nan"),
+                          ours_margin=margin, margin_format="+.2f")
+    tokens = panels[0][2]
+    result = TableResult(
+        name=NAME, title=TITLE, columns=COLUMNS, rows=rows, checks=[check],
+        notes=[f"paper: {FIGURE3_CLAIM}",
+               f"shown pair: {split}[{index}], {len(tokens)} tokens: "
+               f"\"{' '.join(tokens)}\"",
+               "diagonality = Pearson correlation of token position with argmax path step "
+               f"(0 when every token picks the same step); mean/std over {split}[0:{n_pairs}]",
+               f"heatmap: {png.name}; matrices: {NAME}_alignment_{{all,ps}}.npy/.csv"],
+        runs=[run_entry(r) for r in records.values()], wall_s=time.perf_counter() - start)
+    write_table(result, options)
+    result.files["png"] = png
+    return result
+
+
+def main(argv: Sequence[str] | None = None) -> TableResult:
+    parser = argparse.ArgumentParser(prog="python -m paper_tables.figure3_alignment",
+                                     description=TITLE)
+    add_common_arguments(parser)
+    parser.add_argument("--split", default="val_unseen")
+    parser.add_argument("--index", type=int, default=0, help="which pair of the split to plot")
+    parser.add_argument("--n-pairs", type=int, default=20,
+                        help="pairs averaged for the diagonality statistic")
+    args = parser.parse_args(argv)
+    options = TableOptions(data_dir=resolve_data_dir(args.data_dir),
+                           out=(args.out or RESULTS_DIR / NAME).resolve(),
+                           cache_dir=(args.cache or RESULTS_DIR / "runs").resolve(),
+                           scale=args.scale, seed=args.seed,
+                           device=resolve_device(args.device), fresh=args.fresh)
+    result = run(options, RunCache(options.cache_dir, fresh=options.fresh), split=args.split,
+                 index=args.index, n_pairs=args.n_pairs)
+    print(result.markdown())
+    print(f"wrote {result.files['png']}, {result.files['csv']}")
+    return result
+
+
+if __name__ == "__main__":
+    main()

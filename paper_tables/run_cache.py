@@ -1,0 +1,199 @@
+"""A small cache of pre-training runs keyed by the hash of the resolved config, so that
+tables sharing a configuration (Table 1's all-negatives row is Table 3's CMA row; Figure 3
+reuses Table 1's all-negatives and PS-only rows) train each model once.
+
+Layout: <root>/<key>/run.json (the record, written last and atomically, so an interrupted
+run is never reused: it is trained again, and the trainer resumes from its own checkpoint),
+<root>/<key>/history.json, and whatever the trainer writes into its out_dir, which is
+<root>/<key>/ itself. The key covers every config field except NOT_KEYED (out_dir, progress
+bars, resume); the code revision is recorded (not keyed) and shown in reports, and
+`fresh=True` retrains regardless.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import os
+import shutil
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from paper_tables.common import TableOptions, git_revision
+
+TrainFn = Callable[[Any], Any]  # PretrainConfig -> TrainResult
+# Config fields that do not change what a run computes (where it is written, progress bars,
+# resuming from its own checkpoint). data_dir is keyed: another world is another run.
+NOT_KEYED = ("out_dir", "progress", "resume")
+
+
+def _plain(value: Any) -> Any:
+    """JSON-stable form of config values (paths as strings, tuples as lists)."""
+    if isinstance(value, Path):
+        return str(value)
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    return value
+
+
+def resolved_config_dict(cfg: Any) -> dict[str, Any]:
+    """Every field of the config (the scale preset already applied by PretrainConfig.preset),
+    minus the NOT_KEYED ones."""
+    if not dataclasses.is_dataclass(cfg) or isinstance(cfg, type):
+        raise TypeError(f"run cache: expected a config dataclass instance, got {type(cfg)!r}")
+    fields = {f.name: _plain(getattr(cfg, f.name)) for f in dataclasses.fields(cfg)}
+    for name in NOT_KEYED:
+        fields.pop(name, None)
+    return fields
+
+
+def config_key(cfg: Any) -> str:
+    blob = json.dumps(resolved_config_dict(cfg), sort_keys=True)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    key: str
+    label: str
+    checkpoint: Path
+    val_auc: dict[str, float]
+    wall_s: float
+    reused: bool
+    config: dict[str, Any]
+    git: dict[str, Any]
+    summary: dict[str, Any]  # history totals and the score kind the AUC was taken with
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"key": self.key, "label": self.label, "checkpoint": str(self.checkpoint),
+                "val_auc": self.val_auc, "wall_s": self.wall_s, "reused": self.reused,
+                "config": self.config, "git": self.git, "summary": self.summary}
+
+
+def window_steps(history: Sequence[dict[str, Any]]) -> list[int]:
+    """Steps covered by each history entry: the trainer logs every log_every steps, with
+    data_s / model_s / loss as per-step means over the steps since the previous entry."""
+    steps, previous = [], 0
+    for entry in history:
+        step = int(entry["step"])
+        if step <= previous:
+            raise ValueError(f"training history: step {step} does not follow step {previous}")
+        steps.append(step - previous)
+        previous = step
+    return steps
+
+
+def history_summary(history: Sequence[dict[str, Any]]) -> dict[str, float]:
+    """Totals a report needs from TrainResult.history."""
+    if not history:
+        return {"steps": 0.0}
+    n = window_steps(history)
+    data_s = sum(k * float(h["data_s"]) for k, h in zip(n, history, strict=True))
+    model_s = sum(k * float(h["model_s"]) for k, h in zip(n, history, strict=True))
+    pairs = sum(k * (float(h["data_s"]) + float(h["model_s"])) * float(h["pairs_per_s"])
+                for k, h in zip(n, history, strict=True))
+    return {"steps": float(history[-1]["step"]), "final_loss": float(history[-1]["loss"]),
+            "pairs_per_s": pairs / (data_s + model_s) if data_s + model_s > 0 else 0.0,
+            "data_s": data_s, "model_s": model_s}
+
+
+class RunCache:
+    """`cache.run(cfg, label)` trains `cfg` unless a finished run with the same key exists."""
+
+    def __init__(self, root: Path, train_fn: TrainFn | None = None, fresh: bool = False,
+                 make_config: Callable[..., Any] | None = None):
+        self.root = Path(root)
+        self._train_fn = train_fn
+        self._make_config = make_config or pretrain_config
+        self.fresh = fresh
+        self.used: list[RunRecord] = []  # in order of use, for environment / report files
+        self._fresh_done: set[str] = set()  # `fresh` retrains a key once per session
+
+    def _train(self, cfg: Any) -> Any:
+        if self._train_fn is None:
+            from altr.pretrain import train
+
+            self._train_fn = train
+        return self._train_fn(cfg)
+
+    def pretrain(self, options: TableOptions, tasks: Sequence[str], negatives: Sequence[str],
+                 label: str) -> RunRecord:
+        """The run of one table row: the config built from the table options (by
+        `make_config`, `pretrain_config` unless a test injects another) run through the cache."""
+        return self.run(self._make_config(options, tasks, negatives), label)
+
+    def run(self, cfg: Any, label: str) -> RunRecord:
+        key = config_key(cfg)
+        run_dir = self.root / key
+        record_path = run_dir / "run.json"
+        reuse = record_path.is_file() and not (self.fresh and key not in self._fresh_done)
+        record = self._load(record_path, label) if reuse else None
+        if record is None:
+            record = self._train_and_store(cfg, key, label, run_dir)
+        self.used.append(record)
+        return record
+
+    def _load(self, record_path: Path, label: str) -> RunRecord | None:
+        try:
+            stored = json.loads(record_path.read_text())
+            checkpoint = record_path.parent / stored["checkpoint"]
+            if not checkpoint.exists():
+                return None  # checkpoint deleted by hand: retrain instead of failing later
+            return RunRecord(key=stored["key"], label=label, checkpoint=checkpoint,
+                             val_auc=stored["val_auc"], wall_s=stored["wall_s"], reused=True,
+                             config=stored["config"], git=stored["git"],
+                             summary=stored["summary"])
+        except (OSError, json.JSONDecodeError, KeyError, TypeError) as err:
+            raise ValueError(f"run cache: unreadable record {record_path} ({err!r}); delete "
+                             "that run directory or pass --fresh") from err
+
+    def _train_and_store(self, cfg: Any, key: str, label: str, run_dir: Path) -> RunRecord:
+        if self.fresh and run_dir.is_dir():
+            shutil.rmtree(run_dir)  # else the trainer would resume from the old checkpoint
+        run_dir.mkdir(parents=True, exist_ok=True)
+        # The trainer's out_dir is a string field; the fake configs of the tests take Paths.
+        out_dir = str(run_dir) if isinstance(getattr(cfg, "out_dir", None), str) else run_dir
+        cfg = dataclasses.replace(cfg, out_dir=out_dir)
+        result = self._train(cfg)
+        checkpoint = Path(result.checkpoint).resolve()
+        try:
+            stored_checkpoint = str(checkpoint.relative_to(run_dir.resolve()))
+        except ValueError:
+            stored_checkpoint = str(checkpoint)  # trainer wrote elsewhere: keep absolute
+        history = list(result.history)
+        val_auc = {k: float(v) for k, v in dict(result.val_auc).items()}
+        summary = {**history_summary(history),
+                   "score_kind": str(getattr(result, "score_kind", "?"))}
+        stored = {"key": key, "checkpoint": stored_checkpoint, "val_auc": val_auc,
+                  "wall_s": float(result.wall_s), "config": resolved_config_dict(cfg),
+                  "git": git_revision(), "summary": summary}
+        (run_dir / "history.json").write_text(json.dumps(history, indent=1) + "\n")
+        tmp = run_dir / "run.json.tmp"
+        tmp.write_text(json.dumps(stored, indent=2, sort_keys=True) + "\n")
+        os.replace(tmp, run_dir / "run.json")
+        self._fresh_done.add(key)
+        return RunRecord(key=key, label=label, checkpoint=checkpoint, val_auc=val_auc,
+                         wall_s=stored["wall_s"], reused=False, config=stored["config"],
+                         git=stored["git"], summary=stored["summary"])
+
+
+def pretrain_config(options: TableOptions, tasks: Sequence[str], negatives: Sequence[str]):
+    """The PretrainConfig for one table row; out_dir is set by the cache."""
+    from altr.pretrain import PretrainConfig
+
+    return PretrainConfig.preset(options.scale, data_dir=str(options.data_dir),
+                                 out_dir=str(options.cache_dir / "pending"), tasks=tuple(tasks),
+                                 negatives=tuple(negatives), seed=options.seed,
+                                 device=options.device)
+
+
+def run_entry(record: RunRecord) -> dict[str, Any]:
+    """The per-run line a table's environment.json and markdown carry."""
+    return {"label": record.label, "key": record.key, "wall_s": record.wall_s,
+            "reused": record.reused, "checkpoint": str(record.checkpoint),
+            "val_auc": record.val_auc, "git": record.git, "summary": record.summary}

@@ -1,0 +1,60 @@
+"""PretrainConfig: presets, validation, unknown keys, JSON round trip, CLI parsing."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from altr.pretrain import PRESETS, PretrainConfig
+from altr.pretrain.__main__ import build_config
+
+
+def test_presets_and_paper_sizes():
+    paper = PretrainConfig.preset("paper")
+    assert (paper.embed_dim, paper.text_hidden, paper.text_layers) == (300, 256, 2)
+    assert (paper.visual_hidden, paper.visual_layers, paper.cross_dim, paper.attn_dim) == (512, 2, 128, 128)
+    assert (paper.lr, paper.momentum, paper.lr_decay, paper.decay_every()) == (1e-2, 0.9, 0.8, 500_000)
+    assert paper.negative_counts() == {"ps": 4, "rw": 3, "pr": 3} and paper.alpha == 0.5
+    assert paper.optimizer == "sgd" and not paper.cosine and not paper.balance_classes
+    smoke = PretrainConfig.preset("smoke", steps=90)
+    assert smoke.decay_every() == 30 and smoke.scale == "smoke"
+    assert set(PRESETS) == {"smoke", "default", "paper"}
+
+
+def test_unknown_keys_and_bad_values_are_errors(tmp_path):
+    with pytest.raises(ValueError, match="unknown key"):
+        PretrainConfig.from_dict({"stepz": 3})
+    with pytest.raises(ValueError, match="tasks"):
+        PretrainConfig(tasks=("cma", "xyz"))
+    with pytest.raises(ValueError, match="negatives"):
+        PretrainConfig(negatives=())
+    with pytest.raises(ValueError, match="lr"):
+        PretrainConfig(lr=float("nan"))
+    with pytest.raises(ValueError, match="score 'nvs'"):
+        PretrainConfig(tasks=("cma",), score="nvs")
+    with pytest.raises(ValueError, match="multiple of log_every"):
+        PretrainConfig(checkpoint_every=15, log_every=10)
+    path = tmp_path / "c.json"
+    path.write_text("{not json")
+    with pytest.raises(ValueError, match="c.json"):
+        PretrainConfig.from_json(path)
+
+
+def test_negative_subsets_and_score_kind():
+    cfg = PretrainConfig(negatives="ps,rw", tasks="nvs")
+    assert cfg.negatives == ("ps", "rw") and cfg.negative_counts() == {"ps": 4, "rw": 3, "pr": 0}
+    assert cfg.score_kind() == "nvs"
+    assert PretrainConfig(tasks=("cma", "nvs")).score_kind() == "cma"
+
+
+def test_json_round_trip_and_cli(tmp_path):
+    cfg = PretrainConfig.preset("smoke", data_dir="/d", out_dir="/o", tasks=("nvs",))
+    path = tmp_path / "cfg.json"
+    path.write_text(json.dumps(cfg.to_dict()))
+    assert PretrainConfig.from_json(path) == cfg
+    cli = build_config(["--scale", "smoke", "--tasks", "cma", "--negatives", "ps,pr", "--data-dir", "/d",
+                        "--out", "/o", "--steps", "7", "--set", "lr=0.5", "--set", "log_every=7",
+                        "--set", "checkpoint_every=7"])
+    assert (cli.tasks, cli.negatives, cli.steps, cli.lr, cli.text_hidden) == (("cma",), ("ps", "pr"), 7, 0.5, 64)
+    assert build_config(["--config", str(path), "--steps", "20"]).steps == 20

@@ -1,0 +1,66 @@
+"""`python -m altr.reproduce`: table registry, shared run cache, REPORT.md (fake trainer)."""
+
+from __future__ import annotations
+
+import pytest
+from test_tables import FakeTrainer, fake_config
+
+from altr import reproduce
+from paper_tables import TABLES
+from paper_tables.common import TableOptions
+from paper_tables.run_cache import RunCache
+
+
+@pytest.fixture()
+def options(tmp_path) -> TableOptions:
+    return TableOptions(data_dir=tmp_path / "world", out=tmp_path / "results",
+                        cache_dir=tmp_path / "results" / "runs", scale="smoke")
+
+
+def test_registry_lists_the_implemented_tables_and_rejects_unknown_keys():
+    assert {"1", "3", "fig3"} <= set(TABLES)
+    assert reproduce.parse_tables("3, 1") == ["3", "1"]
+    with pytest.raises(ValueError, match="'7'"):
+        reproduce.parse_tables("1,7")
+    for key in TABLES:  # every registered module has the interface reproduce relies on
+        module = reproduce.table_module(key)
+        assert callable(module.run) and callable(module.main) and module.NAME
+
+
+def test_reproduce_trains_shared_runs_once_and_reports_paper_beside_ours(options):
+    trainer = FakeTrainer()
+    cache = RunCache(options.cache_dir, train_fn=trainer, make_config=fake_config)
+    outcomes = reproduce.reproduce(options, ["1", "3"], cache, echo=False)
+    assert [o.error for o in outcomes] == [None, None]
+    assert len(trainer.calls) == 9
+    report = reproduce.report_markdown(outcomes, options, cache, total_s=1.0)
+    assert "Table 1: negative-mining" in report and "Table 3: pre-training tasks" in report
+    assert "| CMA+NVS | 84.0 |" in report, "paper's number printed beside ours"
+    assert "CMA+NVS > CMA > NVS" in report and "## Pre-training runs" in report
+    runs_table = report.split("## Pre-training runs")[1]
+    assert runs_table.count("| cma/PS+PR+RW |") == 1, "the shared run is listed once"
+    assert runs_table.count("\n| ") == 1 + 9, "header + 7 Table 1 runs + NVS + CMA+NVS"
+    assert (options.out / "table1" / "table1.csv").is_file()
+    assert (options.out / "table3" / "environment.json").is_file()
+
+
+def test_a_failing_table_is_reported_and_does_not_stop_the_others(options):
+    def trainer(cfg):
+        if "nvs" in cfg.tasks:
+            raise RuntimeError("NVS exploded")
+        return FakeTrainer()(cfg)
+
+    cache = RunCache(options.cache_dir, train_fn=trainer, make_config=fake_config)
+    outcomes = reproduce.reproduce(options, ["3", "1"], cache, echo=False)
+    assert outcomes[0].result is None and "NVS exploded" in outcomes[0].error
+    assert outcomes[1].result is not None
+    report = reproduce.report_markdown(outcomes, options, cache, total_s=1.0)
+    assert "## Table 3: FAILED" in report and "NVS exploded" in report
+
+
+def test_command_line_rejects_unknown_tables_and_missing_data_dirs(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        reproduce.main(["--tables", "1,9", "--out", str(tmp_path)])
+    assert exit_info.value.code == 2 and "'9'" in capsys.readouterr().err
+    with pytest.raises(FileNotFoundError, match="no connectivity/ directory"):
+        reproduce.main(["--data-dir", str(tmp_path / "nowhere"), "--out", str(tmp_path)])

@@ -1,0 +1,280 @@
+"""Paper-table infrastructure on synthetic numbers: ordering checks, writers, the run cache
+(with an injected fake trainer) and the Figure 3 plot. No training happens here."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from paper_tables import table1_negative_mining as table1
+from paper_tables import table3_tasks as table3
+from paper_tables.common import (
+    TableOptions,
+    TableResult,
+    as_percent,
+    chain,
+    check_ordering,
+    ordering_holds,
+    ordering_margin,
+    write_table,
+)
+from paper_tables.figure3_alignment import diagonality, plot_alignment
+from paper_tables.paper_numbers import TABLE1_ROWS, TABLE1_VAL_UNSEEN_AUC, TABLE3_AUC
+from paper_tables.run_cache import RunCache, config_key
+
+
+@dataclass(frozen=True)
+class FakeConfig:
+    data_dir: Path
+    out_dir: Path
+    scale: str = "smoke"
+    tasks: tuple[str, ...] = ("cma",)
+    negatives: tuple[str, ...] = ("ps", "pr", "rw")
+    seed: int = 0
+    device: str = "cpu"
+
+
+class FakeTrainer:
+    """Deterministic AUCs from the config, a real checkpoint file, and a call log."""
+
+    def __init__(self):
+        self.calls: list[FakeConfig] = []
+
+    def __call__(self, cfg: FakeConfig):
+        self.calls.append(cfg)
+        cfg.out_dir.mkdir(parents=True, exist_ok=True)
+        checkpoint = cfg.out_dir / "model.pt"
+        checkpoint.write_bytes(b"weights")
+        auc = 0.5 + 0.1 * len(cfg.negatives) + 0.05 * ("nvs" in cfg.tasks) - 0.3 * (
+            cfg.tasks == ("nvs",))
+        history = [{"step": s, "loss": 1.0 / s, "pairs_per_s": 100.0, "data_s": 0.01,
+                    "model_s": 0.1} for s in (1, 2)]
+        return SimpleNamespace(checkpoint=checkpoint, history=history, wall_s=1.5,
+                               val_auc={"val_seen": auc, "val_unseen": auc - 0.02})
+
+
+def fake_config(options: TableOptions, tasks, negatives) -> FakeConfig:
+    return FakeConfig(data_dir=options.data_dir, out_dir=options.cache_dir / "pending",
+                      scale=options.scale, tasks=tuple(tasks), negatives=tuple(negatives),
+                      seed=options.seed, device=options.device)
+
+
+@pytest.fixture()
+def options(tmp_path) -> TableOptions:
+    return TableOptions(data_dir=tmp_path / "world", out=tmp_path / "out",
+                        cache_dir=tmp_path / "runs", scale="smoke")
+
+
+# ------------------------------------------------------------------------------ orderings
+
+
+def test_ordering_holds_only_when_every_pair_wins_strictly():
+    values = {"a": 3.0, "b": 2.0, "c": 1.0}
+    assert ordering_holds(values, chain("a", "b", "c"))
+    assert not ordering_holds(values, chain("a", "c", "b"))
+    assert not ordering_holds({"a": 1.0, "b": 1.0}, chain("a", "b")), "a tie is not a win"
+    assert ordering_margin(values, chain("a", "b", "c")) == pytest.approx(1.0)
+    assert ordering_margin(values, [("c", "a")]) == pytest.approx(-2.0)
+
+
+def test_ordering_rejects_missing_and_nan_values():
+    with pytest.raises(KeyError, match="'z'"):
+        ordering_margin({"a": 1.0}, [("a", "z")])
+    with pytest.raises(ValueError, match="'b'"):
+        ordering_margin({"a": 1.0, "b": math.nan}, [("a", "b")])
+    with pytest.raises(ValueError):
+        ordering_margin({"a": 1.0}, [])
+
+
+def test_paper_numbers_satisfy_the_claims_the_tables_check():
+    paper = {table1.row_name(r): TABLE1_VAL_UNSEEN_AUC[frozenset(r)] for r in TABLE1_ROWS}
+    checks = {c.claim: c for c in table1.table1_checks({"val_seen": paper, "val_unseen": paper})}
+    assert checks["each pair beats both of its singles"].paper_holds
+    assert checks["all three beat every single"].paper_holds
+    # PS+PR (72.1) beats all three (72.0) in the paper: the check must say so.
+    assert not checks["all three beat every pair"].paper_holds
+    assert checks["all three beat every pair"].paper_margin == pytest.approx(-0.1)
+    ours = {split: {table3.row_name(t): TABLE3_AUC[t][split] for t in table3.ROWS}
+            for split in ("val_seen", "val_unseen")}
+    assert all(c.paper_holds and c.ours_holds for c in table3.table3_checks(ours))
+
+
+def test_check_reports_when_ours_break_the_papers_ordering():
+    paper = {"CMA+NVS": 84.0, "CMA": 82.6, "NVS": 63.0}
+    ours = {"CMA+NVS": 70.0, "CMA": 75.0, "NVS": 60.0}
+    check = check_ordering("x", "val_seen", chain("CMA+NVS", "CMA", "NVS"), paper, ours)
+    assert check.paper_holds and not check.ours_holds
+    assert check.ours_margin == pytest.approx(-5.0)
+
+
+def test_as_percent_rejects_out_of_range_auc():
+    assert as_percent(0.725, "x") == pytest.approx(72.5)
+    for bad in (72.5, -0.1, math.nan):
+        with pytest.raises(ValueError, match="row PS"):
+            as_percent(bad, "row PS")
+
+
+# -------------------------------------------------------------------------------- writers
+
+
+def test_write_table_writes_csv_markdown_and_environment(options):
+    check = check_ordering("a > b", "val_seen", [("a", "b")], {"a": 2, "b": 1},
+                           {"a": 0.5, "b": 0.75})
+    result = TableResult(name="tableX", title="Table X", columns=["row", "auc", "flag"],
+                         rows=[{"row": "a", "auc": 71.23456, "flag": True},
+                               {"row": "b", "auc": 60.0, "flag": False}],
+                         checks=[check], notes=["a note"],
+                         runs=[{"label": "cma/PS", "wall_s": 12.0, "reused": True}],
+                         wall_s=3.0)
+    write_table(result, options)
+    with (options.out / "tableX.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    assert [r["row"] for r in rows] == ["a", "b"]
+    assert float(rows[0]["auc"]) == pytest.approx(71.23456), "CSV keeps full precision"
+    markdown = (options.out / "tableX.md").read_text()
+    assert "| a | 71.2 | yes |" in markdown
+    assert "| a > b | val_seen | yes (+1.0) | no (-0.2) |" in markdown
+    assert "cma/PS 12 s (cached)" in markdown
+    env = json.loads((options.out / "environment.json").read_text())
+    for key in ("torch", "device", "git", "seed", "scale", "data_dir", "runs", "table_wall_s"):
+        assert key in env
+    assert env["runs"][0]["wall_s"] == 12.0 and env["scale"] == "smoke"
+
+
+# ------------------------------------------------------------------------------ run cache
+
+
+def test_run_cache_trains_once_per_config_and_reuses_across_instances(tmp_path):
+    trainer = FakeTrainer()
+    cfg = FakeConfig(data_dir=tmp_path / "w", out_dir=tmp_path / "ignored")
+    first = RunCache(tmp_path / "runs", train_fn=trainer).run(cfg, "a")
+    again = RunCache(tmp_path / "runs", train_fn=trainer).run(cfg, "b")
+    assert len(trainer.calls) == 1 and not first.reused and again.reused
+    assert again.val_auc == first.val_auc and again.checkpoint == first.checkpoint
+    assert trainer.calls[0].out_dir == tmp_path / "runs" / first.key
+    other = RunCache(tmp_path / "runs", train_fn=trainer).run(
+        FakeConfig(data_dir=tmp_path / "w", out_dir=tmp_path / "x", seed=1), "c")
+    assert len(trainer.calls) == 2 and not other.reused and other.key != first.key
+
+
+def test_run_cache_key_ignores_out_dir_only():
+    base = FakeConfig(data_dir=Path("/d"), out_dir=Path("/o1"))
+    assert config_key(base) == config_key(FakeConfig(data_dir=Path("/d"), out_dir=Path("/o2")))
+    assert config_key(base) != config_key(FakeConfig(data_dir=Path("/d"), out_dir=Path("/o1"),
+                                                     negatives=("ps",)))
+
+
+def test_run_cache_retrains_when_fresh_or_checkpoint_missing(tmp_path):
+    trainer = FakeTrainer()
+    cfg = FakeConfig(data_dir=tmp_path / "w", out_dir=tmp_path / "o")
+    record = RunCache(tmp_path / "runs", train_fn=trainer).run(cfg, "a")
+    fresh = RunCache(tmp_path / "runs", train_fn=trainer, fresh=True)
+    fresh.run(cfg, "a")
+    assert fresh.run(cfg, "a").reused, "fresh retrains a key once per session, then reuses"
+    record.checkpoint.unlink()
+    RunCache(tmp_path / "runs", train_fn=trainer).run(cfg, "a")
+    assert len(trainer.calls) == 3
+
+
+def test_table1_and_table3_share_the_all_negatives_cma_run(options):
+    trainer = FakeTrainer()
+    cache = RunCache(options.cache_dir, train_fn=trainer, make_config=fake_config)
+    result1 = table1.run(options, cache)
+    result3 = table3.run(options, cache)
+    assert len(trainer.calls) == 7 + 2, "Table 3's CMA row is Table 1's all-negatives run"
+    all_row = next(r for r in result1.rows if r["negatives"] == "PS+PR+RW")
+    cma_row = next(r for r in result3.rows if r["training"] == "CMA")
+    assert all_row["run_key"] == cma_row["run_key"]
+    assert all_row["ours_val_unseen"] == pytest.approx(cma_row["ours_val_unseen"])
+    assert cma_row["paper_val_unseen"] == 72.0 and all_row["paper_val_unseen"] == 72.0
+    # The fake trainer gives NVS-only the lowest AUC and CMA+NVS the highest.
+    assert all(c.ours_holds for c in result3.checks)
+    table3.run(options, RunCache(options.cache_dir, train_fn=trainer, make_config=fake_config))
+    assert len(trainer.calls) == 9, "a second invocation trains nothing"
+    assert (options.out / "table3.csv").is_file() and (options.out / "table1.md").is_file()
+
+
+# ------------------------------------------------------------------------------- figure 3
+
+
+def test_diagonality_separates_diagonal_from_constant_and_reversed():
+    eye = np.eye(6) + 0.01
+    assert diagonality(eye) == pytest.approx(1.0)
+    assert diagonality(eye[::-1]) == pytest.approx(-1.0)
+    constant = np.zeros((6, 4))
+    constant[:, 3] = 1.0
+    assert diagonality(constant) == 0.0
+    with pytest.raises(ValueError, match="shape"):
+        diagonality(np.zeros(5))
+    with pytest.raises(ValueError, match="non-finite"):
+        diagonality(np.full((3, 3), np.nan))
+
+
+def test_plot_alignment_writes_a_png_of_the_requested_size(tmp_path):
+    import matplotlib.image
+
+    rng = np.random.default_rng(0)
+    tokens = ["walk", "past", "the", "bed", "and", "stop", "<EOS>"]
+    viewpoints = [f"{i:032x}" for i in range(5)]
+    panels = [("(a) all", rng.normal(size=(7, 5)), tokens, viewpoints),
+              ("(b) ps", rng.normal(size=(7, 5)), tokens, viewpoints)]
+    path = plot_alignment(panels, tmp_path / "fig.png", figsize=(8.0, 4.0), dpi=50)
+    image = matplotlib.image.imread(path)
+    assert image.shape[:2] == (200, 400) and image.shape[2] in (3, 4)
+    with pytest.raises(ValueError, match="tokens"):
+        plot_alignment([("bad", rng.normal(size=(6, 5)), tokens, viewpoints)],
+                       tmp_path / "bad.png")
+
+
+def fake_alignment(checkpoint: Path, data_dir: Path, split: str, index: int):
+    """A diagonal A for the all-negatives fake model, one flat column for PS only."""
+    negatives = json.loads((checkpoint.parent / "run.json").read_text())["config"]["negatives"]
+    n_tokens, n_steps = 8 + index % 3, 5
+    if len(negatives) == 3:
+        matrix = np.array([[-abs(t / (n_tokens - 1) - s / (n_steps - 1)) for s in range(n_steps)]
+                           for t in range(n_tokens)])
+    else:
+        matrix = np.tile(np.arange(n_steps, dtype=float), (n_tokens, 1))
+    return matrix, [f"w{t}" for t in range(n_tokens)], [f"vp{s:030d}" for s in range(n_steps)]
+
+
+def test_figure3_writes_png_matrices_and_the_diagonality_comparison(options):
+    import matplotlib.image
+
+    from paper_tables import figure3_alignment as figure3
+
+    trainer = FakeTrainer()
+    cache = RunCache(options.cache_dir, train_fn=trainer, make_config=fake_config)
+    table1.run(options, cache)
+    result = figure3.run(options, cache, index=1, n_pairs=4, alignment_fn=fake_alignment,
+                         count_pairs=lambda data_dir, split: 10)
+    assert len(trainer.calls) == 7, "figure 3 reuses Table 1's all-negatives and PS runs"
+    rows = {row["model"]: row for row in result.rows}
+    assert rows["all"]["diagonality_mean"] > 0.9 and rows["ps"]["diagonality_mean"] == 0.0
+    assert result.checks[0].ours_holds
+    image = matplotlib.image.imread(result.files["png"])
+    width, height = figure3.FIGSIZE
+    assert image.shape[:2] == (round(height * figure3.DPI), round(width * figure3.DPI))
+    saved = np.load(options.out / "figure3_alignment_all.npy")
+    assert saved.shape == (9, 5), "the plotted pair (index 1) has 9 tokens"
+    with (options.out / "figure3_alignment_ps.csv").open() as handle:
+        assert len(list(csv.DictReader(handle))) == 9
+    with pytest.raises(IndexError, match="--index 10"):
+        figure3.run(options, cache, index=10, alignment_fn=fake_alignment,
+                    count_pairs=lambda data_dir, split: 10)
+
+
+def test_run_cache_names_a_corrupt_record(tmp_path):
+    trainer = FakeTrainer()
+    cfg = FakeConfig(data_dir=tmp_path / "w", out_dir=tmp_path / "o")
+    record = RunCache(tmp_path / "runs", train_fn=trainer).run(cfg, "a")
+    (tmp_path / "runs" / record.key / "run.json").write_text("{not json")
+    with pytest.raises(ValueError, match=f"{record.key}.*run.json"):
+        RunCache(tmp_path / "runs", train_fn=trainer).run(cfg, "a")
