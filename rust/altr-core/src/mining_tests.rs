@@ -532,3 +532,51 @@ proptest! {
         }
     }
 }
+
+/// Phase timings on the real R2R train split (`cargo test --release -p altr-core -- --ignored
+/// --nocapture mining_phase_timings`); needs the shared data directory.
+#[test]
+#[ignore]
+fn mining_phase_timings() {
+    let dir = std::path::Path::new("/work/shared/data");
+    let world = World::load(&dir.join("connectivity"), None).unwrap();
+    let text = std::fs::read_to_string(dir.join("R2R/R2R_train.json")).unwrap();
+    let records: Vec<serde_json::Value> = serde_json::from_str(&text).unwrap();
+    let positives: Vec<(String, Vec<String>)> = records
+        .iter()
+        .map(|r| {
+            let path = r["path"].as_array().unwrap();
+            (
+                r["scan"].as_str().unwrap().to_string(),
+                path.iter().map(|v| v.as_str().unwrap().to_string()).collect(),
+            )
+        })
+        .collect();
+    let config = MiningConfig::default();
+    let threads = std::env::var("MINING_THREADS").ok().map(|t| t.parse().unwrap()).unwrap_or(1);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    pool.install(|| {
+        let best = |f: &mut dyn FnMut()| {
+            let repeats = std::env::var("MINING_REPEATS").map_or(15, |r| r.parse().unwrap());
+            (0..repeats)
+                .map(|_| {
+                    let t = std::time::Instant::now();
+                    f();
+                    t.elapsed().as_secs_f64() * 1e3
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        let (resolved, groups) = resolve(&world, &positives).unwrap();
+        let t_resolve = best(&mut || {
+            resolve(&world, &positives).unwrap();
+        });
+        let t_mine = best(&mut || {
+            mine_all(&resolved, &groups, &config);
+        });
+        let t_total = best(&mut || {
+            mine_negatives(&world, &positives, &config, None).unwrap();
+        });
+        eprintln!("{:?}", walks::STATS);
+        eprintln!("threads {threads}: resolve {t_resolve:.2} ms, mine {t_mine:.2} ms, total {t_total:.2} ms");
+    });
+}

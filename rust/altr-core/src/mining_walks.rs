@@ -17,6 +17,8 @@ use rand_chacha::ChaCha8Rng;
 pub const WALK_SEARCH_BUDGET: usize = 1 << 15;
 
 const OUTSIDE: u32 = u32::MAX;
+pub static STATS: [std::sync::atomic::AtomicUsize; 8] = [const { std::sync::atomic::AtomicUsize::new(0) }; 8];
+fn stat(i: usize, n: usize) { STATS[i].fetch_add(n, std::sync::atomic::Ordering::Relaxed); }
 
 /// Per-thread buffers, sized to the largest scan seen; entries touched for one positive are
 /// reset before the next, so reuse never changes a result.
@@ -72,6 +74,7 @@ impl WalkScratch {
                 }
             }
         }
+        stat(0, self.ball.len()); stat(1, 1); stat(2, graph.len());
         self.queue.clear();
         for &v in &self.ball {
             if reference
@@ -129,6 +132,7 @@ impl WalkScratch {
         self.walk.push(root);
         self.on_walk[root] = true;
         self.fill(graph, 0, edges, root, rng);
+        stat(4, 1);
         let mut budget = WALK_SEARCH_BUDGET;
         let result = loop {
             let depth = self.walk.len() - 1;
@@ -147,8 +151,10 @@ impl WalkScratch {
                 break false;
             }
             budget -= 1;
+            stat(3, 1);
             self.walk.push(next);
             if depth + 1 == edges {
+                stat(7, 1);
                 if accept(&self.walk) {
                     break true;
                 }
@@ -183,6 +189,7 @@ impl WalkScratch {
                 .map(|&(w, _)| w)
                 .filter(|&w| !self.on_walk[w] && self.hops[w] <= remaining_after),
         );
+        stat(5, list.len()); stat(6, 1);
         shuffle(rng, list);
     }
 }
