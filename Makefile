@@ -33,7 +33,7 @@ test-rust:
 
 test-python:
 	$(PY) -m pytest -q
-	$(PY) -m mypy.stubtest altr_core._native --ignore-missing-stub
+	$(PY) -m mypy.stubtest altr_core._native
 
 lint:
 	$(ALTR_VENV)/bin/ruff check altr tests paper_tables

@@ -7,6 +7,17 @@ from typing import final
 import numpy as np
 import numpy.typing as npt
 
+__all__ = [
+    "MinedNegativeArrays",
+    "Navigable",
+    "World",
+    "episode_metrics",
+    "load_world",
+    "mine_negatives",
+    "mine_negatives_arrays",
+    "step_rewards",
+]
+
 @final
 class Navigable:
     @property

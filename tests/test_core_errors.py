@@ -47,6 +47,13 @@ def test_missing_directory_and_files(tmp_path):
         altr_core.load_world(tmp_path, ["here", "absent"])
 
 
+@pytest.mark.parametrize("scan", ["../connectivity/here", "sub/here", "", ".."])
+def test_scan_ids_that_are_paths_are_refused(tmp_path, scan):
+    write(tmp_path, "here", [record(0, 1)])
+    with pytest.raises(ValueError, match="not a plain scan name"):
+        altr_core.load_world(tmp_path, [scan])
+
+
 @pytest.mark.parametrize(
     ("content", "message"),
     [

@@ -163,3 +163,47 @@ def test_check_passes_on_generated_smoke_world(tmp_path):
     report = check_data_dir(root)
     assert report.ok, report.problems
     assert report.stats["splits"]["train"]["paths"] > 0
+
+
+def _needed_bbox(real_data_dir, record=0):
+    item = json.loads((real_data_dir / "R2R" / "R2R_val_seen.json").read_text())[record]
+    return f"{item['scan']}_{item['path'][0]}.json"
+
+
+def test_unparsable_annotation_file_is_named(real_data_dir, tmp_path):
+    root = make_copy(real_data_dir, tmp_path, skip=["REVERIE"])
+    bbox = root / "REVERIE" / "BBox"
+    bbox.mkdir(parents=True)
+    real_bbox = real_data_dir / "REVERIE" / "BBox"
+    broken = _needed_bbox(real_data_dir)
+    for name in os.listdir(real_bbox):
+        if name != broken:
+            (bbox / name).symlink_to(real_bbox / name)
+    (bbox / broken).write_text('{"broken')
+    problems = _problems(root)
+    assert f"{bbox / broken}: malformed JSON at line 1" in problems
+
+
+def test_malformed_room_index_is_named(real_data_dir, tmp_path):
+    root = make_copy(real_data_dir, tmp_path, skip=["regions"])
+    regions = root / "regions"
+    regions.mkdir()
+    for entry in (real_data_dir / "regions").iterdir():
+        if entry.name != "house_panos_gt.json":
+            (regions / entry.name).symlink_to(entry)
+    (regions / "house_panos_gt.json").write_text('{"broken')
+    assert f"{regions / 'house_panos_gt.json'}: malformed JSON at line 1" in _problems(root)
+
+
+def test_non_edge_after_staying_put_names_the_jump(real_data_dir, tmp_path):
+    root = make_copy(real_data_dir, tmp_path, skip=["R2R/R2R_val_seen.json"])
+    records = _write_split(
+        real_data_dir,
+        root,
+        "val_seen",
+        lambda r: r[7].update(path=[r[7]["path"][0], r[7]["path"][0], r[7]["path"][-1]]),
+    )
+    start, goal = records[7]["path"][0], records[7]["path"][-1]
+    problems = _problems(root)
+    assert f"record 7 (path_id {records[7]['path_id']}): path is not a walk" in problems
+    assert f"step 1: {start!r} -> {goal!r} is not an edge" in problems

@@ -220,3 +220,25 @@ def test_tsv_blank_lines_are_skipped(tmp_path, rows):
     store = DataDir(tmp_path).features("tsv", path)
     assert len(store) == 3 and store.array.shape == (3, 36, D)
     np.testing.assert_array_equal(store.get(*KEYS[2]), rows[KEYS[2]])
+
+
+def test_non_utf8_tsv_names_line(tmp_path, rows):
+    path = tmp_path / "latin1.tsv"
+    write_baseline_tsv(path, rows)
+    lines = path.read_bytes().split(b"\n")
+    lines[1] = lines[1].replace(b"scanAAAAAAA", b"scan\xe9AAAAAA", 1)
+    path.write_bytes(b"\n".join(lines))
+    with pytest.raises(ValueError, match=r"latin1\.tsv: line 2: field 1 is not UTF-8 text"):
+        DataDir(tmp_path).features("tsv", path)
+
+
+def test_hdf5_dataset_of_strings_names_dataset(tmp_path, rows):
+    path = tmp_path / "strings.h5"
+    with h5py.File(path, "w") as handle:
+        for (scan, vp), x in list(rows.items())[:2]:
+            handle.create_dataset(f"{scan}_{vp}", data=x)
+        handle.create_dataset("scanBBBBBBB_w0", data=np.full((36, D), "0.5", dtype="S3"))
+    with pytest.raises(
+        ValueError, match=r"strings\.h5: dataset 'scanBBBBBBB_w0': holds \|S3 values, expected float"
+    ):
+        DataDir(tmp_path).features("hdf5", path)

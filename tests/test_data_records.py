@@ -110,3 +110,28 @@ def test_augmented_fields_are_read(real_data_dir, tmp_path):
     assert aug[0].quality == 0.25 and aug[0].corruption == "swap_direction"
     assert aug[1].quality is None
     assert DataDir(root).instructions("aug")[0].quality == 0.25
+
+
+def test_duplicate_path_id_names_file_and_both_records(real_data_dir, tmp_path):
+    root = _copy_r2r(real_data_dir, tmp_path)
+    path = root / "R2R" / "R2R_val_seen.json"
+    records = json.loads(path.read_text())
+    records.insert(5, dict(records[1], instructions=["a different text"]))
+    path.write_text(json.dumps(records))
+    pid = records[1]["path_id"]
+    message = rf"R2R_val_seen\.json: record 5 \(path_id {pid}\): duplicate path_id \(first at record 1\)"
+    with pytest.raises(RecordError, match=message):
+        DataDir(root).split("val_seen")
+    # evaluation reads the split through the same loader (no instr_id may stand for two paths)
+    from altr.eval.episodes import split_episodes
+
+    with pytest.raises(RecordError, match=message):
+        split_episodes(root, "val_seen")
+
+
+def test_to_instructions_refuses_colliding_instr_ids(real_data_dir):
+    from altr.data.records import to_instructions
+
+    records = DataDir(real_data_dir).split("val_seen")[:3]
+    with pytest.raises(RecordError, match=rf"records 0 and 3 share path_id {records[0].path_id}"):
+        to_instructions([*records, records[0]])

@@ -204,5 +204,6 @@ def test_default_world_generates_quickly_with_r2r_like_statistics(tmp_path):
     assert stats["graph"]["houses"] == 28
     assert 3.3 < stats["graph"]["degree"] < 4.8
     assert 80 < stats["graph"]["nodes/house"] < 200
-    assert 24 <= stats["train"]["tokens"] <= 32
+    assert 25 <= stats["train"]["tokens"] <= 32
+    assert 600 <= stats["vocab"]["train vocab"] <= 1100  # R2R train: 991
     assert stats["train"]["paths"] == 1500 and stats["val_seen"]["scans"] <= stats["train"]["scans"]

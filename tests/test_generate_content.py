@@ -37,15 +37,81 @@ def _load(root: Path, name: str) -> list[dict]:
     return json.loads((root / "R2R" / f"R2R_{name}.json").read_text())
 
 
+def _round_away(x: float) -> int:
+    """Rust's f64::round: halves away from zero (Python's round sends halves to even)."""
+    return int(math.copysign(math.floor(abs(x) + 0.5), x))
+
+
+def _view_index(dx: float, dy: float, dz: float) -> int:
+    return _view_index_from_angles(math.atan2(dx, dy), math.atan2(dz, math.hypot(dx, dy)))
+
+
+def _view_index_from_angles(heading: float, elevation: float) -> int:
+    """REFERENCE.md's view rule as the Rust core computes it (heading in [0, 2 pi), halves
+    rounded away from zero), written out again independently of the generator."""
+    if heading < 0:
+        heading += 2 * math.pi
+    if heading >= 2 * math.pi:
+        heading -= 2 * math.pi
+    level = min(2, max(0, _round_away(elevation / (math.pi / 6)) + 1))
+    return 12 * level + _round_away(heading / (math.pi / 6)) % 12
+
+
 def _bins(rel: np.ndarray) -> set[int]:
-    """REFERENCE.md's view rule, written out again independently of the generator."""
-    out = set()
-    for dx, dy, dz in rel:
-        heading = math.atan2(dx, dy)
-        elevation = math.atan2(dz, math.hypot(dx, dy))
-        level = min(2, max(0, round(elevation / math.radians(30)) + 1))
-        out.add(12 * level + round(heading / math.radians(30)) % 12)
-    return out
+    return {_view_index(dx, dy, dz) for dx, dy, dz in rel}
+
+
+def _core_direction(tmp_path: Path, offset: tuple[float, float, float]):
+    """The core's Navigable from a viewpoint to a neighbour at `offset` (a two-viewpoint scan)."""
+    records = []
+    for i, pos in enumerate(((0.0, 0.0, 0.0), offset)):
+        records.append({"image_id": f"v{i}", "pose": [1, 0, 0, pos[0], 0, 1, 0, pos[1], 0, 0, 1, pos[2], 0, 0, 0, 1],
+                        "included": True, "visible": [True, True], "unobstructed": [i == 1, i == 0],
+                        "height": 1.5})
+    (tmp_path / "s_connectivity.json").write_text(json.dumps(records))
+    (tmp_path / "scans.txt").write_text("s\n")
+    (nav,) = altr_core.load_world(tmp_path).navigable("s", "v0")
+    return nav
+
+
+def _on_half(tmp_path: Path, offset: list[float], axis: int, which: str):
+    """Nudge offset[axis] by single ulps until the core's heading or elevation (`which`) is
+    exactly on a half bin (k + 0.5 of 30 degrees); the core's Navigable there."""
+    base = offset[axis]
+    for k in range(200):
+        step = (k + 1) // 2 * (1 if k % 2 else -1)
+        value = base
+        for _ in range(abs(step)):
+            value = math.nextafter(value, math.copysign(math.inf, step))
+        offset[axis] = value
+        nav = _core_direction(tmp_path, tuple(offset))
+        ratio = getattr(nav, which) / (math.pi / 6)
+        if ratio == math.floor(ratio) + 0.5:
+            return nav
+    raise AssertionError(f"no exact half bin near {offset}")
+
+
+def test_view_bins_round_halves_away_from_zero_like_the_core(tmp_path):
+    """At exact 15 degree boundaries the generator's binning rule gives the Rust core's
+    view_index (round half away from zero), not numpy's round half to even."""
+    from altr.data.generate.objects import round_half_away, view_index_of
+
+    assert round_half_away(np.array([0.5, 1.5, 2.5, -0.5, -1.5, 0.49, -0.51])).tolist() == [
+        1, 2, 3, -1, -2, 0, -1]
+    bin_ = math.pi / 6
+    cases = []
+    for k in (0, 2, 11):  # headings of 15, 75 and 345 degrees
+        h = (k + 0.5) * bin_
+        cases.append(_on_half(tmp_path, [2 * math.sin(h), 2 * math.cos(h), 0.0], 0, "heading"))
+    for k in (0, -1):  # elevations of +15 and -15 degrees
+        e = (k + 0.5) * bin_
+        cases.append(_on_half(tmp_path, [0.0, 2 * math.cos(e), 2 * math.sin(e)], 2, "elevation"))
+    for nav in cases:
+        ours = int(view_index_of(np.array(nav.heading), np.array(nav.elevation)))
+        assert ours == nav.view_index == _view_index_from_angles(nav.heading, nav.elevation)
+    # Half to even would give 12 (not 13) at 15 degrees, 14 (not 15) at 75 degrees and 12
+    # (not 0) at -15 degrees elevation.
+    assert [nav.view_index for nav in cases] == [13, 15, 12, 24, 0]
 
 
 def _dense_box(obj, per_axis: int = 9) -> np.ndarray:
@@ -116,6 +182,10 @@ def test_instruction_statistics_are_r2r_like(world_dir):
     # Paraphrase variety: many different openings and stop phrasings.
     openings = Counter(" ".join(tokenize(t)[:2]) for t in texts)
     assert len(openings) > 25 and openings.most_common(1)[0][1] / len(texts) < 0.2
+    # A wide vocabulary (R2R rule, count >= 5) even from 450 instructions (the default world:
+    # 600-1100, R2R train: 991).
+    vocab = (world_dir / "R2R" / "train_vocab.txt").read_text().split()
+    assert 230 <= len(vocab) <= 600
 
 
 def test_instructions_name_what_lies_along_the_path(world_dir, houses):

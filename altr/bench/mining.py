@@ -4,10 +4,11 @@ setting 4 PS / 3 RW / 3 PR, 5 m), `altr_core.mine_negatives` against the pure-Py
 
 Both outputs are checked with `altr.mining_checks.violations` and must return the same
 number of negatives of each kind for each path (the counts are exact: fewer than asked only
-where none exist), so the two rows time the same job. The Rust row is the best of
-`--repeats` calls, the Python row the best of `--python-repeats` (it takes seconds). Each row
-gives wall time and process CPU time (all threads); on a machine shared with other jobs the
-CPU-time ratio is the stable one, the wall-time ratio is what a user waits.
+where none exist), so the two rows time the same job. Each row is the best of `--repeats`
+calls (the same number for both, so that neither side gets more chances at a quiet moment of
+a shared machine; `--python-repeats` overrides it for the Python row). Each row gives wall
+time and process CPU time (all threads); on a machine shared with other jobs the CPU-time
+ratio is the stable one, the wall-time ratio is what a user waits.
 """
 
 from __future__ import annotations
@@ -99,8 +100,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m altr.bench mining", description=__doc__)
     parser.add_argument("--data-dir", type=Path, default=None, help="default: shared data")
     parser.add_argument("--split", default="train")
-    parser.add_argument("--repeats", type=int, default=7, help="best of N (default 7)")
-    parser.add_argument("--python-repeats", type=int, default=1)
+    parser.add_argument("--repeats", type=int, default=5, help="best of N (default 5)")
+    parser.add_argument("--python-repeats", type=int, default=None,
+                        help="best of N for the Python row (default: --repeats)")
     parser.add_argument("--threads", type=int, default=2,
                         help="altr_core threads (default 2, the target machine; 0: all cores)")
     parser.add_argument("--seed", type=int, default=0)
@@ -110,7 +112,8 @@ def main(argv: list[str] | None = None) -> int:
     if data_dir is None:
         parser.error("no data directory found: pass --data-dir")
     threads = args.threads or None
-    result = run(data_dir, args.split, args.repeats, args.python_repeats, threads, args.seed)
+    python_repeats = args.repeats if args.python_repeats is None else args.python_repeats
+    result = run(data_dir, args.split, args.repeats, python_repeats, threads, args.seed)
     print(f"load average {result['load_average']:.2f} ({os.cpu_count()} CPUs)")
     print(format_report(result))
     if args.json:

@@ -6,14 +6,14 @@ Problems (each names the file and record) make the check fail:
 - split scans that leak: val_seen scans must be training scans, val_unseen / test scans (and
   the scans of augmented data) must not be;
 - a path viewpoint without visual features (the inputs of the "objects" source, or the given
-  feature store);
+  feature store); for the "objects" source also a path viewpoint's annotation file that does
+  not parse, and a missing or malformed room index (regions/);
 - a missing or malformed vocabulary, a malformed word-vector pair in glove/.
 Warnings (reported, not failing): e.g. a vocabulary file that is not the train-split rebuild.
 """
 
 from __future__ import annotations
 
-import json
 import statistics
 from collections import Counter
 from dataclasses import dataclass, field
@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from altr.data.dataset import DataDir
+from altr.data.features.objects import parse_bbox_file, read_room_index, read_room_labels
 from altr.data.features.store import FeatureStore
 from altr.data.glove import find_word_vector_sources, read_npy_vectors
 from altr.data.records import PathRecord
@@ -55,7 +56,7 @@ def _summary(values: list[float]) -> dict[str, float]:
 
 
 class _Graphs:
-    """Per-scan viewpoint index, distances and neighbours, computed once per scan."""
+    """Per-scan viewpoint index, distances and degrees, computed once per scan."""
 
     def __init__(self, dd: DataDir):
         self.dd = dd
@@ -63,7 +64,6 @@ class _Graphs:
         self.scans = set(self.world.scans)
         self._index: dict[str, dict[str, int]] = {}
         self._distances: dict[str, np.ndarray] = {}
-        self._neighbours: dict[str, dict[str, set[str]]] = {}
 
     def index(self, scan: str) -> dict[str, int]:
         if scan not in self._index:
@@ -75,31 +75,27 @@ class _Graphs:
             self._distances[scan] = np.asarray(self.world.distances(scan))
         return self._distances[scan]
 
-    def neighbours(self, scan: str) -> dict[str, set[str]]:
-        if scan not in self._neighbours:
-            self._neighbours[scan] = {
-                vp: {n.viewpoint for n in self.world.navigable(scan, vp)}
-                for vp in self.world.viewpoints(scan)
-            }
-        return self._neighbours[scan]
+    def degrees(self, scan: str) -> np.ndarray:
+        """Neighbours per viewpoint (World.edges lists each undirected edge once)."""
+        edges = np.asarray(self.world.edges(scan), dtype=np.int64).reshape(-1)
+        return np.bincount(edges, minlength=len(self.index(scan)))
 
     def first_non_edge(self, scan: str, path: list[str]) -> int | None:
-        """Index i of the first step path[i] -> path[i+1] that is not an edge (staying put is
-        allowed, as in World.is_walk), else None; -1 if is_walk and the navigable sets
-        disagree (reported rather than guessed)."""
+        """None if World.is_walk accepts `path` (known viewpoints), else the index i of the
+        first step path[i] -> path[i+1] it rejects: is_walk decides pair by pair too, so
+        asking it about the single steps finds the culprit without a second notion of edge."""
         if self.world.is_walk(scan, path):
             return None
-        neighbours = self.neighbours(scan)
-        for i, (a, b) in enumerate(zip(path, path[1:], strict=False)):
-            if a != b and b not in neighbours[a]:
-                return i
-        return -1
+        return next(
+            i
+            for i in range(len(path) - 1)
+            if not self.world.is_walk(scan, [path[i], path[i + 1]])
+        )
 
 
 def _check_split(
     name: str, records: list[PathRecord], graphs: _Graphs, report: CheckReport, file: Path
 ) -> dict[str, Any]:
-    seen_ids: dict[int, int] = {}
     edges: list[int] = []
     metres: list[float] = []
     tokens: list[int] = []
@@ -107,11 +103,6 @@ def _check_split(
     start_only = all(len(r.path) == 1 for r in records)
     for i, record in enumerate(records):
         where = f"{file}: record {i} (path_id {record.path_id})"
-        if record.path_id in seen_ids:
-            report.problems.append(
-                f"{where}: duplicate path_id (first at record {seen_ids[record.path_id]})"
-            )
-        seen_ids.setdefault(record.path_id, i)
         tokens.extend(len(tokenize(text)) for text in record.instructions)
         if record.scan not in graphs.scans:
             report.problems.append(f"{where}: unknown scan {record.scan!r} (no connectivity graph)")
@@ -127,13 +118,9 @@ def _check_split(
             continue
         bad = graphs.first_non_edge(record.scan, record.path)
         if bad is not None:
-            step = (
-                "World.is_walk rejects it"
-                if bad < 0
-                else f"{record.path[bad]!r} -> {record.path[bad + 1]!r} is not an edge"
-            )
             report.problems.append(
-                f"{where}: path is not a walk in scan {record.scan!r}: step {bad}: {step}"
+                f"{where}: path is not a walk in scan {record.scan!r}: step {bad}: "
+                f"{record.path[bad]!r} -> {record.path[bad + 1]!r} is not an edge"
             )
             continue
         edges.append(len(record.path) - 1)
@@ -190,7 +177,8 @@ def _check_features(
         report.stats["features"] = {"source": label, "dim": store.dim, "viewpoints": len(store)}
     else:
         bbox_dir = dd.root / "REVERIE" / "BBox"
-        rooms_path = dd.root / "regions" / "house_panos_gt.json"
+        regions_dir = dd.root / "regions"
+        rooms_path = regions_dir / "house_panos_gt.json"
         if not bbox_dir.is_dir() or not rooms_path.is_file():
             report.problems.append(
                 f"{dd.root}: no visual features: need REVERIE/BBox/ and regions/ for the 'objects' source (or pass --source)"
@@ -201,13 +189,26 @@ def _check_features(
             for name in (p.name for p in bbox_dir.iterdir())
             if name.endswith(".json")
         }
-        rooms = json.loads(rooms_path.read_text())
         missing = [(s, v) for s, v in needed if f"{s}_{v}" not in present]
-        no_room = [(s, v) for s, v in needed if v not in rooms.get(s, {})]
-        if no_room:
-            report.problems.append(
-                f"{rooms_path}: no room label for {len(no_room)} path viewpoints, e.g. scan {no_room[0][0]!r} viewpoint {no_room[0][1]!r}"
-            )
+        # parse what the objects source will read for the path viewpoints (~1 ms a file), so a
+        # broken file fails here, naming it, rather than in the first feature build
+        for scan, vp in needed:
+            if f"{scan}_{vp}" in present:
+                try:
+                    parse_bbox_file(bbox_dir / f"{scan}_{vp}.json", vp)
+                except (OSError, ValueError) as err:
+                    report.problems.append(str(err))
+        try:
+            rooms = read_room_index(regions_dir, len(read_room_labels(regions_dir)))
+        except (OSError, ValueError) as err:
+            report.problems.append(str(err))
+            rooms = None
+        if rooms is not None:
+            no_room = [(s, v) for s, v in needed if v not in rooms.get(s, {})]
+            if no_room:
+                report.problems.append(
+                    f"{rooms_path}: no room label for {len(no_room)} path viewpoints, e.g. scan {no_room[0][0]!r} viewpoint {no_room[0][1]!r}"
+                )
         label = f"objects inputs ({bbox_dir})"
         report.stats["features"] = {"source": label, "annotation_files": len(present)}
     if missing:
@@ -251,7 +252,7 @@ def _check_vocab(dd: DataDir, report: CheckReport) -> None:
 
 def _graph_stats(graphs: _Graphs) -> dict[str, Any]:
     nodes = [len(graphs.index(scan)) for scan in sorted(graphs.scans)]
-    degrees = [len(n) for scan in sorted(graphs.scans) for n in graphs.neighbours(scan).values()]
+    degrees = [int(d) for scan in sorted(graphs.scans) for d in graphs.degrees(scan)]
     return {
         "houses": len(nodes),
         "nodes": sum(nodes),

@@ -7,7 +7,11 @@
   rows are mapped by token, never by position.
 
 Tokens the source lacks get a seeded random row (normal, scaled to the spread of the found
-rows) and are counted, so callers can report how many were made up.
+rows) and are counted, so callers can report how many were made up. The specials are not
+words and are never counted as missing: <PAD> is all zeros (it only fills padding, like the
+model's padding_idx row); <UNK> and <EOS> take the source's row where it has one (the R2R
+.npy pairs do) and a seeded random row otherwise (GloVe text never has them). A source that
+holds none of the vocabulary's words is an error, not a table of random rows.
 """
 
 from __future__ import annotations
@@ -17,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from altr.data.vocab import Vocab
+from altr.data.vocab import PAD, SPECIALS, Vocab
 
 
 def _npy_vocab_path(npy_path: Path) -> Path:
@@ -51,42 +55,62 @@ def read_npy_vectors(npy_path: Path) -> dict[str, np.ndarray]:
 
 
 def _glove_lines(path: Path) -> Iterator[tuple[int, str]]:
-    with path.open("r", encoding="utf-8", errors="strict") as handle:
-        yield from enumerate(handle, start=1)
+    """(line number, text) of each line; decoded line by line (not in buffered chunks) so a
+    byte that is not UTF-8 is reported at its own line."""
+    with path.open("rb") as handle:
+        for lineno, raw in enumerate(handle, start=1):
+            try:
+                yield lineno, raw.decode("utf-8")
+            except UnicodeDecodeError as err:
+                raise ValueError(
+                    f"{path}: line {lineno} is not UTF-8 text ({err.reason} at byte {err.start})"
+                ) from None
 
 
 def read_glove_text(path: Path, wanted: set[str], dim: int) -> dict[str, np.ndarray]:
     """token -> vector for the tokens in `wanted`. A line is `word v1 .. vdim`; the word is
-    everything before the last `dim` fields (a few glove.840B words contain spaces)."""
+    everything before the last `dim` fields (a few glove.840B words contain spaces). The first
+    non-blank line must have exactly `dim` numeric values: that catches a wrong `dim` (which
+    would otherwise glue numbers onto every word, match nothing and give all-random rows)
+    without parsing the values of the millions of lines outside the vocabulary."""
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"{path}: GloVe file not found")
     out: dict[str, np.ndarray] = {}
+    first = True
     for lineno, line in _glove_lines(path):
-        parts = line.rstrip("\n").rstrip(" ").split(" ")
-        if len(parts) < dim + 1:
-            if not line.strip():
-                continue
-            raise ValueError(f"{path}: line {lineno} has {len(parts) - 1} values, expected {dim}")
+        if not line.strip():
+            continue
+        parts = line.rstrip("\r\n").rstrip(" ").split(" ")
+        if len(parts) < dim + 1 or (first and len(parts) != dim + 1):
+            raise ValueError(
+                f"{path}: line {lineno} has {len(parts) - 1} values, expected {dim}"
+            )
         word = " ".join(parts[:-dim])
-        if word not in wanted or word in out:
+        is_first, first = first, False
+        if not is_first and (word not in wanted or word in out):
             continue
         try:
             vector = np.array(parts[-dim:], dtype=np.float32)
         except ValueError:
-            raise ValueError(f"{path}: line {lineno} ({word!r}) has a non-numeric value") from None
+            raise ValueError(
+                f"{path}: line {lineno} ({word!r}) has a non-numeric value"
+            ) from None
         if not np.isfinite(vector).all():
             raise ValueError(f"{path}: line {lineno} ({word!r}) is not finite")
-        out[word] = vector
+        if word in wanted and word not in out:
+            out[word] = vector
     return out
 
 
 def load_word_vectors(
     source: Path, vocab: Vocab, dim: int = 300, seed: int = 0
 ) -> tuple[np.ndarray, int]:
-    """(len(vocab), dim) float32 rows aligned with `vocab`, and the number of tokens the source
-    lacked (given seeded random rows). `source` is a `.txt` GloVe file or a `.npy` whose vocab
-    file sits beside it."""
+    """(len(vocab), dim) float32 rows aligned with `vocab`, and the number of vocabulary words
+    the source lacked (given seeded random rows). The specials <PAD> <UNK> <EOS> are not
+    counted: <PAD> is zero, <UNK> / <EOS> the source's row or else seeded random. `source` is
+    a `.txt` GloVe file or a `.npy` whose vocab file sits beside it; a source with none of the
+    vocabulary's words is a ValueError."""
     source = Path(source)
     if source.suffix == ".npy":
         found = read_npy_vectors(source)
@@ -97,18 +121,23 @@ def load_word_vectors(
     some = next(iter(found.values()), None)
     if some is not None and some.shape != (dim,):
         raise ValueError(f"{source}: vectors have dimension {some.shape[0]}, expected {dim}")
-    out = np.zeros((len(vocab), dim), dtype=np.float32)
-    missing = [i for i, token in enumerate(vocab.tokens) if token not in found]
-    for i, token in enumerate(vocab.tokens):
-        if token in found:
-            out[i] = found[token]
-    if missing:
-        present = np.array(
-            [i for i in range(len(vocab)) if vocab.tokens[i] in found], dtype=np.int64
+    words = [i for i, token in enumerate(vocab.tokens) if token not in SPECIALS]
+    present = [i for i in words if vocab.tokens[i] in found]
+    if words and not present:
+        raise ValueError(
+            f"{source}: holds none of the {len(words)} vocabulary words (wrong file, or wrong dim?)"
         )
-        scale = float(out[present].std()) if present.size else 0.1
+    out = np.zeros((len(vocab), dim), dtype=np.float32)
+    for i, token in enumerate(vocab.tokens):
+        if token in found and token != PAD:
+            out[i] = found[token]
+    missing = [i for i in words if vocab.tokens[i] not in found]
+    # seeded random rows in vocab order: <UNK> / <EOS> where the source lacks them, then words
+    fill = [i for i, token in enumerate(vocab.tokens) if token not in found and token != PAD]
+    if fill:
+        scale = float(out[present].std()) if present else 0.1
         rng = np.random.default_rng(seed)
-        out[missing] = rng.normal(0.0, scale, size=(len(missing), dim)).astype(np.float32)
+        out[fill] = rng.normal(0.0, scale, size=(len(fill), dim)).astype(np.float32)
     return out, len(missing)
 
 

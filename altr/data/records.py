@@ -119,19 +119,45 @@ def parse_record(item: Any, where: str) -> PathRecord:
     )
 
 
+def _first_duplicate(records: list[PathRecord]) -> tuple[int, int] | None:
+    """(first index, later index) of the first path_id that occurs twice, else None."""
+    first: dict[int, int] = {}
+    for i, record in enumerate(records):
+        if record.path_id in first:
+            return first[record.path_id], i
+        first[record.path_id] = i
+    return None
+
+
 def load_split_file(path: Path) -> list[PathRecord]:
-    """All records of one split file, validated; raises RecordError naming file and record."""
+    """All records of one split file, validated; raises RecordError naming file and record.
+    path_ids must be unique: instr_ids ("<path_id>_<k>") key results and scores, so a repeated
+    path_id would make two episodes indistinguishable."""
     path = Path(path)
     data = read_json(path)
     if not isinstance(data, list):
         raise RecordError(
             f"{path}: expected a JSON list of path records, got {type(data).__name__}"
         )
-    return [parse_record(item, f"{path}: record {i}") for i, item in enumerate(data)]
+    records = [parse_record(item, f"{path}: record {i}") for i, item in enumerate(data)]
+    duplicate = _first_duplicate(records)
+    if duplicate is not None:
+        j, i = duplicate
+        raise RecordError(
+            f"{path}: record {i} (path_id {records[i].path_id}): duplicate path_id (first at record {j})"
+        )
+    return records
 
 
 def to_instructions(records: list[PathRecord]) -> list[Instruction]:
-    """One Instruction per instruction text, instr_id "<path_id>_<k>"."""
+    """One Instruction per instruction text, instr_id "<path_id>_<k>"; records sharing a
+    path_id are refused (their instr_ids would collide)."""
+    duplicate = _first_duplicate(records)
+    if duplicate is not None:
+        j, i = duplicate
+        raise RecordError(
+            f"records {j} and {i} share path_id {records[i].path_id}: their instr_ids would collide"
+        )
     return [
         Instruction(
             instr_id=f"{record.path_id}_{k}",

@@ -1,15 +1,17 @@
 """The instructions of an R2R split as evaluation episodes (instr_id, scan, reference path).
 
-Read straight from `R2R/R2R_<split>.json` so that evaluation needs nothing but the json
-module: one episode per instruction, `instr_id = "<path_id>_<k>"` as in the official results
-format.
+Read from `R2R/R2R_<split>.json` with the data layer's split reader (`altr.data.records`, which
+needs only the json module, not the native world), so the records are validated once, the same
+way for training and scoring, and a repeated path_id is refused: one episode per instruction,
+`instr_id = "<path_id>_<k>"` as in the official results format.
 """
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
+
+from altr.data.records import load_split_file, to_instructions
 
 
 @dataclass(frozen=True)
@@ -37,24 +39,10 @@ def split_file(data_dir: Path | str, split: str) -> Path:
 def split_episodes(data_dir: Path | str, split: str) -> list[EvalEpisode]:
     """All instructions of a split as episodes, in file order."""
     path = split_file(data_dir, split)
-    try:
-        items = json.loads(path.read_text())
-    except json.JSONDecodeError as err:
-        raise ValueError(f"{path}: malformed JSON: {err}") from err
-    if not isinstance(items, list):
-        raise ValueError(f"{path}: expected a list of R2R path records")
-    episodes = []
-    for i, item in enumerate(items):
-        where = f"{path} item {i}"
-        try:
-            path_id, scan, ref = item["path_id"], item["scan"], item["path"]
-            n_instr = len(item["instructions"])
-        except (KeyError, TypeError) as err:
-            raise ValueError(f"{where}: missing or invalid field {err}") from err
-        if not (isinstance(scan, str) and isinstance(ref, list) and len(ref) >= 1):
-            raise ValueError(f"{where}: 'scan' must be a string and 'path' a non-empty list")
-        if len(ref) < 2:
-            raise ValueError(f"{where}: the reference path has no goal (split {split!r})")
-        for k in range(n_instr):
-            episodes.append(EvalEpisode(f"{path_id}_{k}", scan, list(ref)))
-    return episodes
+    records = load_split_file(path)
+    for i, record in enumerate(records):
+        if len(record.path) < 2:
+            raise ValueError(
+                f"{path}: record {i} (path_id {record.path_id}): the reference path has no goal (split {split!r})"
+            )
+    return [EvalEpisode(ins.instr_id, ins.scan, list(ins.path)) for ins in to_instructions(records)]

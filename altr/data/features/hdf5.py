@@ -57,6 +57,10 @@ def convert_hdf5(path: Path, final: Path, progress: bool = False) -> MemmapFeatu
             if len(shape) != 2 or shape[0] != N_VIEWS or (dim is not None and shape[1] != dim):
                 expected = f"({N_VIEWS}, {dim})" if dim is not None else f"({N_VIEWS}, D)"
                 raise ValueError(f"{where}: wrong feature shape {shape}, expected {expected}")
+            if dataset.dtype.kind not in "iuf":  # strings, bools, compound: not features
+                raise ValueError(
+                    f"{where}: holds {dataset.dtype} values, expected float ({N_VIEWS}, D) features"
+                )
             dim = shape[1]
         assert dim is not None
         array = writer.allocate(len(names), dim)
@@ -64,7 +68,10 @@ def convert_hdf5(path: Path, final: Path, progress: bool = False) -> MemmapFeatu
         for i, name in enumerate(
             tqdm(names, unit="viewpoint", desc=f"converting {path.name}", disable=not progress)
         ):
-            features = np.asarray(handle[name][()], dtype=np.float32)
+            try:
+                features = np.asarray(handle[name][()], dtype=np.float32)
+            except (TypeError, ValueError, OSError) as err:
+                raise ValueError(f"{path}: dataset {name!r}: unreadable as float32 ({err})") from None
             if not np.isfinite(features).all():
                 view = int(np.flatnonzero(~np.isfinite(features).all(axis=1))[0])
                 raise ValueError(

@@ -93,6 +93,8 @@ def parse_bbox_file(path: Path, viewpoint: str) -> Boxes:
         raise ValueError(
             f"{path}: malformed JSON at line {err.lineno} column {err.colno}: {err.msg}"
         ) from None
+    except UnicodeDecodeError as err:
+        raise ValueError(f"{path}: not UTF-8 text ({err.reason})") from None
     if not isinstance(data, dict) or list(data) != [viewpoint]:
         found = list(data)[:3] if isinstance(data, dict) else type(data).__name__
         raise ValueError(f"{path}: expected one top-level key {viewpoint!r}, got {found}")

@@ -14,7 +14,9 @@ import base64
 import binascii
 import csv
 import sys
+from collections.abc import Iterator
 from pathlib import Path
+from typing import TextIO
 
 import numpy as np
 
@@ -96,6 +98,29 @@ def write_tsv(
             writer.writerow([scan, viewpoint, image_w, image_h, vfov, encode_features(features)])
 
 
+def _records(path: Path, handle: TextIO) -> Iterator[tuple[int, list[str]]]:
+    """(line number, fields) of each row. The file is decoded with surrogateescape so a byte
+    that is not UTF-8 reaches the row it belongs to and is reported there (strict decoding
+    fails in the middle of a buffered chunk, at no particular line)."""
+    reader = csv.reader(handle, delimiter="\t")
+    while True:
+        try:
+            row = next(reader)
+        except StopIteration:
+            return
+        except csv.Error as err:
+            raise ValueError(f"{path}: line {reader.line_num}: not a TSV record ({err})") from None
+        # the base64 features field is checked by decode_features (ASCII only)
+        for i, value in enumerate(row[: len(FIELDS) - 1]):
+            try:
+                value.encode("utf-8")
+            except UnicodeEncodeError:
+                raise ValueError(
+                    f"{path}: line {reader.line_num}: field {i + 1} is not UTF-8 text"
+                ) from None
+        yield reader.line_num, row
+
+
 def convert_tsv(path: Path, final: Path, progress: bool = False) -> MemmapFeatureStore:
     """Convert a TSV file into the cache folder `final`, validating every row."""
     from tqdm import tqdm
@@ -112,14 +137,12 @@ def convert_tsv(path: Path, final: Path, progress: bool = False) -> MemmapFeatur
     dim: int | None = None
     with (
         CacheWriter(final, source="tsv") as writer,
-        path.open("r", newline="", encoding="utf-8") as handle,
+        path.open("r", newline="", encoding="utf-8", errors="surrogateescape") as handle,
     ):
-        reader = csv.reader(handle, delimiter="\t")
         bar = tqdm(total=n_lines, unit="row", desc=f"converting {path.name}", disable=not progress)
         array = None
-        for row in reader:
+        for lineno, row in _records(path, handle):
             bar.update(1)
-            lineno = reader.line_num
             if not row:
                 continue
             where = f"{path}: line {lineno}"

@@ -7,9 +7,11 @@ import math
 import random
 import string
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
+from altr.data.generate.attributes import room_attributes
 from altr.data.generate.layout import Layout, LayoutSpec, build_layout
 from altr.data.generate.objects import SceneObject, place_objects, visible_objects
 from altr.data.generate.viewpoints import (
@@ -32,6 +34,24 @@ class House:
     visible: np.ndarray  # (n, n) bool
     objects: list[SceneObject]
     seen: list[dict[int, dict[int, list[int]]]]  # per viewpoint: object index -> view -> bbox
+    room_attributes: list[str]  # per room: how instructions may qualify it ("master"), or ""
+
+    @cached_property
+    def object_centres(self) -> np.ndarray:
+        """(objects, 3) box centres."""
+        return np.array([obj.centre for obj in self.objects], dtype=float).reshape(-1, 3)
+
+    @cached_property
+    def viewpoint_positions(self) -> np.ndarray:
+        return positions(self.viewpoints)
+
+    @cached_property
+    def room_objects(self) -> dict[int, list[int]]:
+        """room index -> indices of the objects in it."""
+        out: dict[int, list[int]] = {}
+        for k, obj in enumerate(self.objects):
+            out.setdefault(obj.room, []).append(k)
+        return out
 
     def index(self) -> dict[str, int]:
         return {vp.image_id: i for i, vp in enumerate(self.viewpoints)}
@@ -70,7 +90,9 @@ def build_house(rng: random.Random, spec: LayoutSpec, scan: str) -> House:
     edges = {(min(where[a], where[b]), max(where[a], where[b])) for a, b in edges}
     visible = visible[np.ix_(order, order)]
     seen = [seen[i] for i in order]
-    return House(scan, layout, points, edges, visible, objects, seen)
+    # Drawn last, so the geometry above does not depend on the room vocabulary.
+    rooms = room_attributes(rng, [room.kind for room in layout.rooms])
+    return House(scan, layout, points, edges, visible, objects, seen, rooms)
 
 
 def pose_matrix(vp: Viewpoint) -> list[float]:

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from altr.data.generate.attributes import object_attribute
 from altr.data.generate.catalogue import GENERIC_OBJECTS, ROOM_KINDS, ObjectKind
 from altr.data.generate.layout import Layout, Room
 from altr.data.generate.viewpoints import Viewpoint
@@ -23,9 +24,7 @@ VISIBLE_RANGE = 3.0
 IMAGE_W, IMAGE_H = 640, 480
 VFOV = math.radians(60.0)
 FOCAL = (IMAGE_H / 2) / math.tan(VFOV / 2)
-BIN = math.radians(30.0)
-ATTRIBUTES = ("white", "black", "brown", "grey", "blue", "red", "green", "yellow", "wooden", "metal",
-              "glass", "large", "small", "round", "tall", "dark", "beige", "striped", "silver", "orange")
+BIN = math.pi / 6  # the core's VIEW_STEP
 _REPEATED = {"dining#chair": (2, 4), "bar#stool": (2, 3), "pillow": (1, 3), "light": (1, 2)}
 
 
@@ -36,7 +35,8 @@ class SceneObject:
     room: int
     centre: tuple[float, float, float]
     size: tuple[float, float, float]  # extent along x, y, z
-    attribute: str = ""  # colour or material instructions may use ("the wooden table")
+    attribute: str = ""  # this instance's colour / material / size ("large wooden"), or ""
+    salience: float = 1.0  # how eye-catching it is: landmarks are chosen by distance / salience
 
     def lattice(self, per_axis: int = 3) -> np.ndarray:
         """Points spread over the box (corners, edge and face centres, centre): (per_axis^3, 3)."""
@@ -45,14 +45,29 @@ class SceneObject:
         return np.asarray(self.centre) + grid * np.asarray(self.size)
 
 
-def view_bins(directions: np.ndarray) -> np.ndarray:
-    """View index (0..35) of each direction vector (..., 3), by the REFERENCE.md rule."""
-    dx, dy, dz = directions[..., 0], directions[..., 1], directions[..., 2]
-    heading = np.arctan2(dx, dy)
-    elevation = np.arctan2(dz, np.hypot(dx, dy))
-    level = np.clip(np.round(elevation / BIN) + 1, 0, 2).astype(np.int64)
-    heading_index = np.mod(np.round(heading / BIN), 12).astype(np.int64)
+def round_half_away(x: np.ndarray) -> np.ndarray:
+    """Round to the nearest integer, halves away from zero, like Rust's f64::round (the core's
+    view_index); np.round would send 0.5 to 0 and 2.5 to 2 (halves to even)."""
+    return np.sign(x) * np.floor(np.abs(x) + 0.5)
+
+
+def view_index_of(heading: np.ndarray, elevation: np.ndarray) -> np.ndarray:
+    """View index (0..35) of headings (from +y, clockwise) and elevations in radians, by the
+    REFERENCE.md rule (heading index = round(heading / 30 deg) mod 12, level =
+    clip(round(elevation / 30 deg) + 1, 0, 2)), computed as the Rust core's view_index does:
+    heading first brought into [0, 2 pi), halves rounded away from zero, so the two agree at
+    exact 15 degree boundaries."""
+    heading = np.where(heading < 0, heading + 2 * math.pi, heading)
+    heading = np.where(heading >= 2 * math.pi, heading - 2 * math.pi, heading)
+    level = np.clip(round_half_away(elevation / BIN) + 1, 0, 2).astype(np.int64)
+    heading_index = np.mod(round_half_away(heading / BIN), 12).astype(np.int64)
     return 12 * level + heading_index
+
+
+def view_bins(directions: np.ndarray) -> np.ndarray:
+    """View index (0..35) of each direction vector (..., 3)."""
+    dx, dy, dz = directions[..., 0], directions[..., 1], directions[..., 2]
+    return view_index_of(np.arctan2(dx, dy), np.arctan2(dz, np.hypot(dx, dy)))
 
 
 def project(points: np.ndarray, view: int) -> tuple[np.ndarray, np.ndarray]:
@@ -118,7 +133,7 @@ def place_objects(rng: random.Random, layout: Layout, points: list[Viewpoint]) -
     for room in layout.rooms:
         kind = ROOM_KINDS[room.kind]
         chosen = list(kind.required)
-        chosen += rng.sample(list(kind.optional), rng.randint(1, len(kind.optional)))
+        chosen += rng.sample(list(kind.optional), rng.randint(1, min(4, len(kind.optional))))
         chosen += rng.sample(list(GENERIC_OBJECTS), rng.randint(1, 3))
         room_points = [(vp.x, vp.y) for vp in points if room.index in vp.sees]
         if room.kind == "stairs":
@@ -129,12 +144,14 @@ def place_objects(rng: random.Random, layout: Layout, points: list[Viewpoint]) -
             for _ in range(rng.randint(low, high)):
                 placed = _place(rng, room, spec, room_points)
                 if placed is not None:
-                    attribute = rng.choice(ATTRIBUTES) if rng.random() < 0.5 else ""
-                    objects.append(SceneObject(str(next_id), spec.name, room.index, *placed, attribute))
+                    attribute = object_attribute(rng, spec.name)
+                    salience = rng.uniform(0.4, 1.6)
+                    objects.append(SceneObject(str(next_id), spec.name, room.index, *placed, attribute, salience))
                     next_id += rng.randint(1, 3)
     for k, obj in enumerate(objects):
         if obj.object_id == "":
-            objects[k] = SceneObject(str(next_id), obj.name, obj.room, obj.centre, obj.size, obj.attribute)
+            objects[k] = SceneObject(str(next_id), obj.name, obj.room, obj.centre, obj.size, obj.attribute,
+                                     obj.salience)
             next_id += rng.randint(1, 3)
     return objects
 

@@ -4,13 +4,17 @@ A path is cut into moves: a new move starts at the first step, wherever the agen
 60 degrees or more, where it enters another room and where it starts on the stairs; a
 straight step in the same room extends the current move. Each move knows its turn (relative
 to the agent's heading: the record's start heading for the first move, the previous step's
-direction afterwards), the rooms it leaves and enters, stairs, and its landmarks: objects
-seen along it, in order. The stop knows the final room and the object nearest to it.
+direction afterwards), the rooms it leaves and enters, stairs, its length, and its landmarks:
+objects seen along it, in order. A landmark on one side knows its ordinal (the second door on
+your left: how many objects of its name were seen on that side so far, in walking order) and a
+neighbour in its room ("the lamp near the window"); a move knows which kind of object it passes
+several of ("walk past two doors"). The stop knows the final room and the object nearest to it.
 """
 
 from __future__ import annotations
 
 import math
+from collections import Counter
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -21,7 +25,9 @@ from altr.data.generate.house import House
 TURN_THRESHOLD = math.radians(60)
 _GENERIC = {kind.name for kind in GENERIC_OBJECTS} | {"door", "rug"}
 # Too small or overhead to steer by.
-NOT_LANDMARKS = {"light", "light#switch", "toilet#paper", "chandelier", "bottle", "pillow", "stair"}
+NOT_LANDMARKS = {"light", "light#switch", "toilet#paper", "chandelier", "bottle", "pillow", "stair", "vent",
+                 "soap#dispenser", "detergent", "projector", "candle", "kettle", "toaster", "telephone"}
+NEAR_RANGE = 1.5  # metres between a landmark and the neighbour that describes it
 
 
 def wrap(angle: float) -> float:
@@ -43,6 +49,8 @@ class Landmark:
     name: str
     side: str  # "left", "right", "ahead"
     attribute: str = ""
+    ordinal: int = 0  # k-th object of this name seen on this side along the path (0: ahead / unknown)
+    near: str = ""  # name of the closest other object in its room within NEAR_RANGE, or ""
 
 
 @dataclass
@@ -55,6 +63,8 @@ class Move:
     stairs: str | None = None  # "up" / "down"
     landmarks: list[Landmark] = field(default_factory=list)
     turn_landmark: Landmark | None = None  # an object at the turning point
+    length: float = 0.0  # metres walked
+    passed: tuple[str, int] | None = None  # (name, how many) of the kind passed most often, if >= 2
 
 
 @dataclass
@@ -79,8 +89,8 @@ def _side(bearing: float) -> str | None:
 
 
 def _landmark(house: House, vp: int, at: np.ndarray, heading: float, used: set[str]) -> Landmark | None:
-    """The most telling object seen from `vp`: room-specific before generic, then nearest;
-    never a name already used on this route."""
+    """The most telling object seen from `vp`: room-specific before generic, then nearest
+    (distance over salience); never a name already used on this route."""
     best = None
     for k in house.seen[vp]:
         obj = house.objects[k]
@@ -90,18 +100,40 @@ def _landmark(house: House, vp: int, at: np.ndarray, heading: float, used: set[s
         side = _side(wrap(heading_to(at, centre) - heading))
         if side is None:
             continue
-        key = (obj.name in _GENERIC, float(np.linalg.norm(centre[:2] - at[:2])), k)
+        key = (obj.name in _GENERIC, float(np.linalg.norm(centre[:2] - at[:2])) / obj.salience, k)
         if best is None or key < best[0]:
             best = (key, Landmark(k, obj.name, side, obj.attribute))
     return None if best is None else best[1]
 
 
+def _near(house: House, k: int) -> str:
+    obj = house.objects[k]
+    centres = house.object_centres
+    best = None
+    for j in house.room_objects[obj.room]:
+        other = house.objects[j]
+        if j == k or other.name == obj.name or other.name in NOT_LANDMARKS:
+            continue
+        d = float(np.hypot(*(centres[j, :2] - centres[k, :2])))
+        if d <= NEAR_RANGE and (best is None or (d, j) < best[0]):
+            best = ((d, j), other.name)
+    return "" if best is None else best[1]
+
+
+def _countable(name: str) -> bool:
+    return not name.endswith("s") and name not in NOT_LANDMARKS
+
+
 def describe(house: House, path: list[int], start_heading: float) -> Route:
-    pos = house.positions()
+    pos = house.viewpoint_positions
+    centres = house.object_centres
     rooms = [house.viewpoints[i].room for i in path]
     headings = [heading_to(pos[a], pos[b]) for a, b in zip(path, path[1:], strict=False)]
     moves: list[Move] = []
     used: set[str] = set()
+    # (name, side) -> objects of that name seen on that side so far, in walking order.
+    encountered: dict[tuple[str, str], list[int]] = {}
+    passed_in_move: dict[int, set[int]] = {}
     previous = start_heading
     for step, (a, b) in enumerate(zip(path, path[1:], strict=False)):
         turn = wrap(headings[step] - previous)
@@ -127,11 +159,36 @@ def describe(house: House, path: list[int], start_heading: float) -> Route:
             current.last_step = step
             current.room_to = rooms[step + 1]
             current.stairs = current.stairs or stairs
+        current.length += float(np.linalg.norm(pos[b] - pos[a]))
+        seen = [k for k in house.seen[b] if house.objects[k].name not in NOT_LANDMARKS]
+        beside = []
+        if seen:
+            rel = centres[seen, :2] - pos[a][:2]
+            along = rel @ np.array([math.sin(headings[step]), math.cos(headings[step])])
+            bearing = np.arctan2(rel[:, 0], rel[:, 1]) - headings[step]
+            for k, ahead, angle in zip(seen, along.tolist(), bearing.tolist(), strict=True):
+                side = _side(wrap(angle))
+                if side in ("left", "right"):
+                    beside.append((ahead, k, side))
+        for _, k, side in sorted(beside):
+            seen_here = encountered.setdefault((house.objects[k].name, side), [])
+            if k not in seen_here:
+                seen_here.append(k)
+            passed_in_move.setdefault(len(moves) - 1, set()).add(k)
         if len(current.landmarks) < 2 and stairs is None and current.stairs is None:
             landmark = _landmark(house, b, pos[a], headings[step], used)
             if landmark is not None:
+                landmark.near = _near(house, landmark.obj)
+                order = encountered.get((landmark.name, landmark.side), [])
+                landmark.ordinal = order.index(landmark.obj) + 1 if landmark.obj in order else 0
                 current.landmarks.append(landmark)
                 used.add(landmark.name)
+    for m, move in enumerate(moves):
+        counts = Counter(house.objects[k].name for k in passed_in_move.get(m, ()))
+        common = [(n, name) for name, n in counts.items() if n >= 2 and _countable(name)]
+        if common:
+            n, name = max(common)
+            move.passed = (name, n)
     goal = path[-1]
     stop_landmark = None
     nearest = sorted((k for k in house.seen[goal] if house.objects[k].name not in NOT_LANDMARKS), key=lambda k: (
@@ -139,6 +196,7 @@ def describe(house: House, path: list[int], start_heading: float) -> Route:
         float(np.linalg.norm(np.asarray(house.objects[k].centre)[:2] - pos[goal][:2])), k))
     if nearest:
         k = nearest[0]
-        stop_landmark = Landmark(k, house.objects[k].name, "ahead", house.objects[k].attribute)
+        stop_landmark = Landmark(k, house.objects[k].name, "ahead", house.objects[k].attribute,
+                                 near=_near(house, k))
     stop = Stop(rooms[-1], house.viewpoints[goal].kind == "door", stop_landmark)
     return Route(moves, stop)

@@ -41,19 +41,21 @@
 
 use crate::error::{CoreError, Result};
 use crate::graph::ScanGraph;
-use crate::rng::{sample_distinct, shuffle, stream};
+use crate::rng::{sample_distinct, stream};
 use crate::world::World;
-use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
+#[cfg(test)]
+use std::collections::HashSet; // for the tests, which glob-import this module
 
+#[path = "mining_reorder.rs"]
+mod reorder;
 #[path = "mining_walks.rs"]
 mod walks;
-pub use walks::{random_walks, WalkScratch, WALK_SEARCH_BUDGET};
-
-/// Reorderings are enumerated exactly when there are at most this many distinct ones (always
-/// the case for R2R's paths of at most 7 viewpoints); beyond it they are rejection-sampled.
-const ENUMERATE_REORDERINGS_UP_TO: u128 = 5040;
+pub use reorder::partial_reorderings;
+#[cfg(test)]
+use reorder::{distinct_permutations, lexicographic_rank, order_of_rank};
+pub use walks::{random_walks, WalkScratch, WalkTables, WALK_SEARCH_BUDGET};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum NegativeKind {
@@ -116,11 +118,15 @@ pub struct Negative {
     /// Index of the positive in the input batch.
     pub positive: usize,
     pub kind: NegativeKind,
+    /// Which of `MinedNegatives::buffers` holds the path, and where.
+    buffer: u32,
     start: usize,
     end: usize,
 }
 
-/// All negatives of a batch, their paths in one flat buffer (one allocation, not one per path).
+/// All negatives of a batch. Paths live in a few flat buffers (not one allocation per path):
+/// the first holds the batch's reference paths (path substitutions point into it), the others
+/// the walks and reorderings mined by each parallel chunk of work.
 #[derive(Debug)]
 pub struct MinedNegatives<'w> {
     /// The scan graph of each positive.
@@ -129,13 +135,13 @@ pub struct MinedNegatives<'w> {
     pub negatives: Vec<Negative>,
     /// Per positive, how many negatives of each kind came back (columns in `NegativeKind` order).
     pub counts: Vec<[usize; 3]>,
-    viewpoints: Vec<usize>,
+    buffers: Vec<Vec<usize>>,
 }
 
 impl MinedNegatives<'_> {
     /// Viewpoint indices (in the positive's scan) of a negative's path.
     pub fn path(&self, negative: &Negative) -> &[usize] {
-        &self.viewpoints[negative.start..negative.end]
+        &self.buffers[negative.buffer as usize][negative.start..negative.end]
     }
 
     /// The viewpoint ids of a negative's path.
@@ -165,28 +171,40 @@ struct Resolved<'w> {
     own: usize,
 }
 
-/// What one positive yields: path-substitution sources (positive indices whose path is the
-/// negative) and the random walks then reorderings, each `reference.len()` long, back to back.
-struct PerPositive {
+/// Positives mined per parallel work item: small enough to balance two threads, large enough
+/// that each item's buffers are reused many times.
+const POSITIVES_PER_CHUNK: usize = 64;
+
+/// What one chunk of positives yields, in the chunk's order.
+#[derive(Default)]
+struct ChunkOutput {
+    /// Per positive: its index, its counts per kind, and where its path-substitution sources
+    /// start in `substitutes` and its walks then reorderings in `paths`.
+    positives: Vec<(usize, [usize; 3], usize, usize)>,
+    /// Positive indices whose reference path is a path-substitution negative.
     substitutes: Vec<usize>,
-    walks: usize,
-    orders: usize,
-    same_length: Vec<usize>,
+    /// Walks and reorderings, each as long as its positive's reference, back to back.
+    paths: Vec<usize>,
 }
 
-/// Mines negatives for every positive `(scan, [viewpoint, ...])`, in parallel over positives:
+/// Mines negatives for every positive `(scan, [viewpoint, ...])` (ids as `String` or `&str`,
+/// sequences as `Vec` or slices), in parallel over positives:
 /// on a local pool of `threads` threads when given, else on rayon's global pool.
 ///
 /// Errors (before any mining): `UnknownScan`, `UnknownViewpoint`, `NotAnEdge` (a path with a
 /// jump or a repeated viewpoint in a row) and `InvalidInput` (an empty path), each wrapped in
 /// `InItem` labelled "positive {i}" for the first bad positive in batch order; `InvalidInput`
 /// for a negative or NaN `min_distance` and for zero threads.
-pub fn mine_negatives<'w>(
+pub fn mine_negatives<'w, S, P>(
     world: &'w World,
-    positives: &[(String, Vec<String>)],
+    positives: &[(S, P)],
     config: &MiningConfig,
     threads: Option<usize>,
-) -> Result<MinedNegatives<'w>> {
+) -> Result<MinedNegatives<'w>>
+where
+    S: AsRef<str> + Sync,
+    P: AsRef<[S]> + Sync,
+{
     if !(config.min_distance.is_finite() && config.min_distance >= 0.0) {
         return Err(CoreError::InvalidInput(format!(
             "min_distance must be a finite number of metres >= 0, got {}",
@@ -195,8 +213,8 @@ pub fn mine_negatives<'w>(
     }
     let work = || -> Result<MinedNegatives<'w>> {
         let (resolved, groups) = resolve(world, positives)?;
-        let per_positive = mine_all(&resolved, &groups, config);
-        Ok(assemble(&resolved, per_positive))
+        let chunks = mine_all(&resolved, &groups, config);
+        Ok(assemble(&resolved, chunks))
     };
     match threads {
         None => work(),
@@ -215,81 +233,126 @@ fn mine_all(
     resolved: &[Resolved<'_>],
     groups: &[Vec<usize>],
     config: &MiningConfig,
-) -> Vec<PerPositive> {
-    // Work in scan order so that consecutive positives share distance rows in cache; each
-    // result depends on its positive only, so the order of work never changes the output.
+) -> Vec<ChunkOutput> {
+    // Bitset tables of each scan for the random walks (built once, shared by its positives).
+    let tables: Vec<WalkTables> = if config.rw == 0 {
+        Vec::new()
+    } else {
+        groups
+            .par_iter()
+            .map(|group| {
+                let paths = group.iter().map(|&i| resolved[i].path.as_slice());
+                WalkTables::new(resolved[group[0]].graph, config.min_distance, paths)
+            })
+            .collect()
+    };
+    // Work in scan order so that consecutive positives share tables in cache; each result
+    // depends on its positive only, so the order of work never changes the output.
     let mut order: Vec<usize> = (0..resolved.len()).collect();
     order.sort_by_key(|&i| (resolved[i].group, resolved[i].path[0]));
-    let mined: Vec<PerPositive> = order
-        .par_iter()
-        .map_init(WalkScratch::default, |scratch, &i| {
-            let p = &resolved[i];
-            mine_one(i, p, &groups[p.group], config, scratch)
+    order
+        .par_chunks(POSITIVES_PER_CHUNK)
+        .map_init(WalkScratch::default, |scratch, chunk| {
+            let mut output = ChunkOutput::default();
+            for &i in chunk {
+                let p = &resolved[i];
+                let walk_tables = tables.get(p.group);
+                mine_one(
+                    i,
+                    p,
+                    &groups[p.group],
+                    config,
+                    walk_tables,
+                    scratch,
+                    &mut output,
+                );
+            }
+            output
         })
-        .collect();
-    let mut by_positive: Vec<Option<PerPositive>> = (0..mined.len()).map(|_| None).collect();
-    for (&i, result) in order.iter().zip(mined) {
-        by_positive[i] = Some(result);
-    }
-    by_positive
-        .into_iter()
-        .map(|r| r.expect("every positive is mined once"))
         .collect()
 }
 
-fn assemble<'w>(resolved: &[Resolved<'w>], per_positive: Vec<PerPositive>) -> MinedNegatives<'w> {
-    let total: usize = per_positive
+/// Lays the chunks' negatives out in positive order; the paths stay where they were mined.
+fn assemble<'w>(resolved: &[Resolved<'w>], chunks: Vec<ChunkOutput>) -> MinedNegatives<'w> {
+    let mut references = Vec::with_capacity(resolved.iter().map(|p| p.path.len()).sum());
+    let reference_at: Vec<usize> = resolved
         .iter()
-        .map(|p| p.substitutes.len() + p.walks + p.orders)
+        .map(|p| {
+            references.extend_from_slice(&p.path);
+            references.len() - p.path.len()
+        })
+        .collect();
+    let mut located = vec![(0, 0); resolved.len()];
+    for (c, chunk) in chunks.iter().enumerate() {
+        for (k, record) in chunk.positives.iter().enumerate() {
+            located[record.0] = (c, k);
+        }
+    }
+    let total: usize = chunks
+        .iter()
+        .flat_map(|c| &c.positives)
+        .map(|(_, counts, _, _)| counts.iter().sum::<usize>())
         .sum();
     let mut negatives = Vec::with_capacity(total);
-    let mut viewpoints = Vec::with_capacity(total * 7);
-    let mut counts = Vec::with_capacity(per_positive.len());
-    let mut push = |positive: usize, kind: NegativeKind, path: &[usize]| {
-        let start = viewpoints.len();
-        viewpoints.extend_from_slice(path);
-        negatives.push(Negative {
-            positive,
-            kind,
-            start,
-            end: viewpoints.len(),
-        });
-    };
-    for (i, mined) in per_positive.iter().enumerate() {
-        counts.push([mined.substitutes.len(), mined.walks, mined.orders]);
-        for &source in &mined.substitutes {
-            push(i, NegativeKind::PathSubstitution, &resolved[source].path);
+    let mut counts = Vec::with_capacity(resolved.len());
+    for (i, &(c, k)) in located.iter().enumerate() {
+        let chunk = &chunks[c];
+        let (_, mined, substitutes_at, paths_at) = chunk.positives[k];
+        counts.push(mined);
+        for &source in &chunk.substitutes[substitutes_at..substitutes_at + mined[0]] {
+            negatives.push(Negative {
+                positive: i,
+                kind: NegativeKind::PathSubstitution,
+                buffer: 0,
+                start: reference_at[source],
+                end: reference_at[source] + resolved[source].path.len(),
+            });
         }
         let length = resolved[i].path.len();
-        for (k, path) in mined.same_length.chunks(length).enumerate() {
-            let kind = if k < mined.walks {
+        for k in 0..mined[1] + mined[2] {
+            let kind = if k < mined[1] {
                 NegativeKind::RandomWalk
             } else {
                 NegativeKind::PartialReordering
             };
-            push(i, kind, path);
+            let start = paths_at + k * length;
+            negatives.push(Negative {
+                positive: i,
+                kind,
+                buffer: u32::try_from(c + 1).expect("fewer than 2^32 chunks"),
+                start,
+                end: start + length,
+            });
         }
     }
+    let mut buffers = Vec::with_capacity(chunks.len() + 1);
+    buffers.push(references);
+    buffers.extend(chunks.into_iter().map(|c| c.paths));
     MinedNegatives {
         graphs: resolved.iter().map(|p| p.graph).collect(),
         negatives,
         counts,
-        viewpoints,
+        buffers,
     }
 }
 
 /// Validates every positive (in parallel; the error is the first bad positive in batch order)
 /// and groups the distinct sequences of each scan for path substitution. Group members are
 /// positive indices of first occurrences, in batch order.
-fn resolve<'w>(
+fn resolve<'w, S, P>(
     world: &'w World,
-    positives: &[(String, Vec<String>)],
-) -> Result<(Vec<Resolved<'w>>, Vec<Vec<usize>>)> {
+    positives: &[(S, P)],
+) -> Result<(Vec<Resolved<'w>>, Vec<Vec<usize>>)>
+where
+    S: AsRef<str> + Sync,
+    P: AsRef<[S]> + Sync,
+{
     let checked: Vec<Result<(&ScanGraph, Vec<usize>)>> = positives
         .par_iter()
         .enumerate()
         .map(|(i, (scan, ids))| {
-            resolve_one(world, scan, ids).map_err(|e| e.in_item(format!("positive {i}")))
+            resolve_one(world, scan.as_ref(), ids.as_ref())
+                .map_err(|e| e.in_item(format!("positive {i}")))
         })
         .collect();
     let checked: Vec<(&ScanGraph, Vec<usize>)> = checked.into_iter().collect::<Result<_>>()?;
@@ -298,7 +361,7 @@ fn resolve<'w>(
     let mut slot_of_sequence: HashMap<(usize, &[usize]), usize> = HashMap::new();
     let mut placement = Vec::with_capacity(checked.len());
     for (i, ((scan, _), (_, path))) in positives.iter().zip(&checked).enumerate() {
-        let group = *group_of_scan.entry(scan.as_str()).or_insert_with(|| {
+        let group = *group_of_scan.entry(scan.as_ref()).or_insert_with(|| {
             groups.push(Vec::new());
             groups.len() - 1
         });
@@ -323,10 +386,10 @@ fn resolve<'w>(
     Ok((resolved, groups))
 }
 
-fn resolve_one<'w>(
+fn resolve_one<'w, S: AsRef<str>>(
     world: &'w World,
     scan: &str,
-    ids: &[String],
+    ids: &[S],
 ) -> Result<(&'w ScanGraph, Vec<usize>)> {
     let graph = world.scan(scan)?;
     if ids.is_empty() {
@@ -347,177 +410,55 @@ fn resolve_one<'w>(
     Ok((graph, path))
 }
 
+/// Mines one positive into `output` (`tables`: its scan's, `None` when no walks are wanted).
 fn mine_one(
     index: usize,
     positive: &Resolved<'_>,
     group: &[usize],
     config: &MiningConfig,
+    tables: Option<&WalkTables>,
     scratch: &mut WalkScratch,
-) -> PerPositive {
+    output: &mut ChunkOutput,
+) {
     let rng_for = |kind: NegativeKind| stream(config.seed, 4 * index as u64 + kind.code() as u64);
+    let substitutes_at = output.substitutes.len();
+    let paths_at = output.paths.len();
     // Every other distinct sequence of the scan is a candidate: draw without replacement from
     // the group with the positive's own slot skipped.
     let others = group.len() - 1;
-    let substitutes = sample_distinct(
+    let picks = sample_distinct(
         &mut rng_for(NegativeKind::PathSubstitution),
         others,
         config.ps.min(others),
-    )
-    .into_iter()
-    .map(|k| group[if k >= positive.own { k + 1 } else { k }])
-    .collect();
-    let mut same_length = Vec::with_capacity((config.rw + config.pr) * positive.path.len());
-    let walks = random_walks(
-        positive.graph,
-        &positive.path,
-        config.rw,
-        config.min_distance,
-        &mut rng_for(NegativeKind::RandomWalk),
-        scratch,
-        &mut same_length,
     );
+    output.substitutes.extend(
+        picks
+            .iter()
+            .map(|&k| group[if k >= positive.own { k + 1 } else { k }]),
+    );
+    let walks = match tables {
+        Some(tables) => random_walks(
+            tables,
+            &positive.path,
+            config.rw,
+            &mut rng_for(NegativeKind::RandomWalk),
+            scratch,
+            &mut output.paths,
+        ),
+        None => 0,
+    };
     let orders = partial_reorderings(
         &positive.path,
         config.pr,
         &mut rng_for(NegativeKind::PartialReordering),
-        &mut same_length,
+        &mut output.paths,
     );
-    PerPositive {
-        substitutes,
-        walks,
-        orders,
-        same_length,
-    }
-}
-
-/// Appends up to `wanted` distinct reorderings of the reference's interior (ends kept), none
-/// equal to the reference order, to `out`; returns how many.
-pub fn partial_reorderings(
-    reference: &[usize],
-    wanted: usize,
-    rng: &mut ChaCha8Rng,
-    out: &mut Vec<usize>,
-) -> usize {
-    if wanted == 0 || reference.len() < 4 {
-        return 0;
-    }
-    let last = reference.len() - 1;
-    let interior = &reference[1..last];
-    let push = |out: &mut Vec<usize>, middle: &[usize]| {
-        out.push(reference[0]);
-        out.extend_from_slice(middle);
-        out.push(reference[last]);
-    };
-    let distinct = distinct_permutations(interior);
-    if distinct <= ENUMERATE_REORDERINGS_UP_TO.max(2 * wanted as u128) {
-        // Exact: draw ranks among the other orders (lexicographic ranks with the reference's
-        // own rank skipped) without replacement, and build each order from its rank.
-        let others = (distinct - 1) as usize;
-        let own = lexicographic_rank(interior);
-        let mut sorted = interior.to_vec();
-        sorted.sort_unstable();
-        let picks = sample_distinct(rng, others, wanted.min(others));
-        for &pick in &picks {
-            let rank = if (pick as u128) < own { pick } else { pick + 1 };
-            let at = out.len();
-            out.extend_from_slice(reference);
-            order_of_rank(&sorted, rank as u128, &mut out[at + 1..at + last]);
-        }
-        return picks.len();
-    }
-    // More than twice as many orders as wanted: a shuffle is new with probability > 1/2, so a
-    // bounded number of attempts fails only with negligible probability.
-    let mut seen: HashSet<Vec<usize>> = HashSet::new();
-    seen.insert(interior.to_vec());
-    let mut found = 0;
-    let mut order = interior.to_vec();
-    for _ in 0..(64 + 8 * wanted) {
-        if found == wanted {
-            break;
-        }
-        shuffle(rng, &mut order);
-        if seen.insert(order.clone()) {
-            push(out, &order);
-            found += 1;
-        }
-    }
-    found
-}
-
-/// Number of distinct orders of a multiset (saturating at `u128::MAX`).
-fn distinct_permutations(items: &[usize]) -> u128 {
-    let mut sorted = items.to_vec();
-    sorted.sort_unstable();
-    // multinomial coefficient built as a product of binomials, each step exact in u128
-    let mut total: u128 = 1;
-    let mut placed: u128 = 0;
-    let mut run: u128 = 0;
-    for (k, &x) in sorted.iter().enumerate() {
-        run = if k > 0 && sorted[k - 1] == x {
-            run + 1
-        } else {
-            1
-        };
-        placed += 1;
-        total = match total.checked_mul(placed) {
-            Some(t) => t / run,
-            None => return u128::MAX,
-        };
-    }
-    total
-}
-
-/// Rank of `items` among the distinct orders of its multiset, in lexicographic order.
-fn lexicographic_rank(items: &[usize]) -> u128 {
-    let mut remaining = items.to_vec();
-    remaining.sort_unstable();
-    let mut orders = distinct_permutations(items);
-    let mut rank = 0;
-    for &x in items {
-        // every order that puts a smaller distinct value here comes first
-        let mut k = 0;
-        loop {
-            let (value, copies) = run_at(&remaining, k);
-            let with_value_first = orders * copies as u128 / remaining.len() as u128;
-            if value == x {
-                orders = with_value_first;
-                break;
-            }
-            rank += with_value_first;
-            k += copies;
-        }
-        remaining.remove(k);
-    }
-    rank
-}
-
-/// Writes the order of lexicographic rank `rank` of the multiset `sorted` (ascending) into
-/// `order` (same length).
-fn order_of_rank(sorted: &[usize], mut rank: u128, order: &mut [usize]) {
-    let mut remaining = sorted.to_vec();
-    let mut orders = distinct_permutations(sorted);
-    for slot in order.iter_mut() {
-        let mut k = 0;
-        loop {
-            let (_, copies) = run_at(&remaining, k);
-            // orders that start with this value: n! / prod(m!) scaled by m / n
-            let with_value_first = orders * copies as u128 / remaining.len() as u128;
-            if rank < with_value_first {
-                orders = with_value_first;
-                break;
-            }
-            rank -= with_value_first;
-            k += copies;
-        }
-        *slot = remaining.remove(k);
-    }
-}
-
-/// The value at `k` of a sorted slice and how many copies of it start there.
-fn run_at(sorted: &[usize], k: usize) -> (usize, usize) {
-    let value = sorted[k];
-    let copies = sorted[k..].iter().take_while(|&&v| v == value).count();
-    (value, copies)
+    output.positives.push((
+        index,
+        [picks.len(), walks, orders],
+        substitutes_at,
+        paths_at,
+    ));
 }
 
 #[cfg(test)]

@@ -35,14 +35,16 @@ pub fn stream(seed: u64, item: u64) -> ChaCha8Rng {
 pub fn below<R: Rng + ?Sized>(rng: &mut R, n: usize) -> usize {
     assert!(n > 0, "below(0) has no value to return");
     let n = n as u64;
-    // 2^64 mod n: products whose low word falls under it are the biased ones.
-    let threshold = n.wrapping_neg() % n;
-    loop {
-        let product = u128::from(rng.next_u64()) * u128::from(n);
-        if (product as u64) >= threshold {
-            return (product >> 64) as usize;
+    let mut product = u128::from(rng.next_u64()) * u128::from(n);
+    // Products whose low word falls under 2^64 mod n are the biased ones. That bound is below
+    // n, so the (slow) division computing it is only needed when the low word is under n.
+    if (product as u64) < n {
+        let threshold = n.wrapping_neg() % n;
+        while (product as u64) < threshold {
+            product = u128::from(rng.next_u64()) * u128::from(n);
         }
     }
+    (product >> 64) as usize
 }
 
 /// Fisher-Yates shuffle in place.

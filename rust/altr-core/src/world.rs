@@ -69,6 +69,15 @@ impl World {
                 names
             }
         };
+        if let Some(bad) = names
+            .iter()
+            .find(|s| s.is_empty() || s.contains(['/', '\\']) || s.as_str() == "..")
+        {
+            // A scan id is a file-name stem, never a path: refuse "../x" before it is joined.
+            return Err(CoreError::InvalidInput(format!(
+                "scan id '{bad}' is not a plain scan name (it looks like a path)"
+            )));
+        }
         let graphs: Result<Vec<ScanGraph>> = names
             .par_iter()
             .map(|scan| load_scan(&dir.join(format!("{scan}{SUFFIX}")), scan))

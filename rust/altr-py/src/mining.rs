@@ -8,25 +8,54 @@ use altr_core::ScanGraph;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyList, PyString, PyTuple};
+use pyo3::types::{PyList, PySequence, PyString, PyTuple};
 use std::collections::HashMap;
 
+/// The strings of a batch of positives, one reference held to each while mining borrows their
+/// UTF-8 text (no copies), with the GIL released.
+struct PositiveStrings<'py> {
+    scans: Vec<Bound<'py, PyString>>,
+    /// Every positive's viewpoint ids, back to back; positive `i` ends at `ends[i]`.
+    ids: Vec<Bound<'py, PyString>>,
+    ends: Vec<usize>,
+}
+
 /// Reads `positives` as a list of (scan, [viewpoint, ...]) pairs (tuples or lists).
-fn read_positives(positives: &Bound<'_, PyAny>) -> PyResult<Vec<(String, Vec<String>)>> {
-    let mut out = Vec::new();
+fn read_positives<'py>(positives: &Bound<'py, PyAny>) -> PyResult<PositiveStrings<'py>> {
+    let mut out = PositiveStrings {
+        scans: Vec::new(),
+        ids: Vec::new(),
+        ends: Vec::new(),
+    };
     for (i, item) in positives.try_iter()?.enumerate() {
         let item = item?;
-        let pair = (|| -> PyResult<(String, Vec<String>)> {
+        let read = (|| -> PyResult<()> {
             if item.is_instance_of::<PyString>() || item.len()? != 2 {
                 return Err(PyTypeError::new_err("not a pair"));
             }
-            Ok((item.get_item(0)?.extract()?, item.get_item(1)?.extract()?))
+            let scan = item.get_item(0)?.cast_into::<PyString>()?;
+            scan.to_str()?; // a str without UTF-8 form fails here, not while mining
+            let ids = item.get_item(1)?;
+            if ids.is_instance_of::<PyString>() {
+                return Err(PyTypeError::new_err(
+                    "the viewpoints are one str, not a sequence",
+                ));
+            }
+            for id in ids.cast::<PySequence>()?.try_iter()? {
+                let id = id?.cast_into::<PyString>()?;
+                id.to_str()?;
+                out.ids.push(id);
+            }
+            out.scans.push(scan);
+            out.ends.push(out.ids.len());
+            Ok(())
         })();
-        out.push(pair.map_err(|e| {
+        read.map_err(|e| {
             PyTypeError::new_err(format!(
                 "positives[{i}] must be a (scan, [viewpoint, ...]) pair of str and a sequence of str: {e}"
             ))
-        })?);
+        })?;
+        // a failed pair may have pushed some ids; they are never read (the call fails)
     }
     Ok(out)
 }
@@ -66,8 +95,25 @@ fn run<'w>(
     config: MiningConfig,
     threads: Option<usize>,
 ) -> PyResult<MinedNegatives<'w>> {
-    let positives = read_positives(positives)?;
-    py.detach(|| core::mine_negatives(world, &positives, &config, threads))
+    let strings = read_positives(positives)?;
+    // to_str cannot fail here: read_positives checked every string
+    let scans = strings
+        .scans
+        .iter()
+        .map(|s| s.to_str())
+        .collect::<PyResult<Vec<_>>>()?;
+    let ids = strings
+        .ids
+        .iter()
+        .map(|s| s.to_str())
+        .collect::<PyResult<Vec<_>>>()?;
+    let starts = std::iter::once(0).chain(strings.ends.iter().copied());
+    let batch: Vec<(&str, &[&str])> = scans
+        .iter()
+        .zip(starts.zip(&strings.ends))
+        .map(|(&scan, (start, &end))| (scan, &ids[start..end]))
+        .collect();
+    py.detach(|| core::mine_negatives(world, &batch, &config, threads))
         .map_err(to_py)
 }
 
