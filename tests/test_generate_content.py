@@ -15,7 +15,7 @@ import pytest
 import altr_core
 from altr.data.generate import build_houses, generate_world, get_size
 from altr.data.generate.catalogue import ROOM_KINDS, display_name
-from altr.data.generate.vocab_rule import build_vocab, tokenize
+from altr.data.vocab import Vocab, tokenize
 
 
 @pytest.fixture(scope="module")
@@ -231,7 +231,7 @@ def test_vocab_files_follow_the_r2r_rule(world_dir):
     assert lines[-1] == "" and lines[:3] == ["<PAD>", "<UNK>", "<EOS>"]
     counts = Counter(tok for t in train for tok in tokenize(t))
     assert set(lines[3:-1]) == {w for w, n in counts.items() if n >= 5}
-    assert lines[:-1] == build_vocab(train)
+    assert lines[:-1] == Vocab.build(train).tokens
     assert tokenize("Walk... to the bed!? Then stop.") == [
         "walk", "...", "to", "the", "bed", "!", "?", "then", "stop", "."]
     glove = np.load(world_dir / "glove" / "train_glove.npy", allow_pickle=False)
@@ -242,7 +242,7 @@ def test_vocab_files_follow_the_r2r_rule(world_dir):
 
 def test_vocab_rule_rebuilds_the_real_r2r_vocabulary(real_data_dir):
     train = json.loads((real_data_dir / "R2R" / "R2R_train.json").read_text())
-    rebuilt = build_vocab(t for r in train for t in r["instructions"])
+    rebuilt = Vocab.build(t for r in train for t in r["instructions"]).tokens
     real = (real_data_dir / "R2R" / "train_vocab.txt").read_text().split("\n")[:-1]
     assert len(rebuilt) == len(real) == 991 and set(rebuilt) == set(real)
 

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from altr.data.generate.vocab_rule import tokenize
+from altr.data.vocab import tokenize
 
 
 def graph_stats(root: Path) -> dict[str, float]:

@@ -24,7 +24,7 @@ from altr.data.generate.house import House, build_house, new_scan_id
 from altr.data.generate.paths import path_length, sample_paths
 from altr.data.generate.route import describe
 from altr.data.generate.sizes import WorldSize, get_size
-from altr.data.generate.vocab_rule import build_vocab
+from altr.data.vocab import Vocab
 
 SPLITS = ("train", "val_seen", "val_unseen", "test")
 INSTRUCTIONS_PER_PATH = 3
@@ -176,10 +176,10 @@ def generate_world(out_dir: str | os.PathLike[str], size: str = "smoke", seed: i
         for name in SPLITS:
             writer.write_split(tmp, name, splits[name])
         writer.write_split(tmp, "aug", splits["aug"])
-        train_vocab = build_vocab(t for r in splits["train"] for t in r["instructions"])
-        trainval_vocab = build_vocab(
+        train_vocab = Vocab.build(t for r in splits["train"] for t in r["instructions"]).tokens
+        trainval_vocab = Vocab.build(
             t for name in ("train", "val_seen", "val_unseen") for r in splits[name] for t in r["instructions"]
-        )
+        ).tokens
         writer.write_vocab(tmp / "R2R" / "train_vocab.txt", train_vocab)
         writer.write_vocab(tmp / "R2R" / "trainval_vocab.txt", trainval_vocab)
         writer.write_glove(tmp, "train", train_vocab, stream(seed, "glove", "train"))

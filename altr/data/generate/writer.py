@@ -13,7 +13,7 @@ import numpy as np
 
 from altr.data.generate.catalogue import REGION_LABELS, ROOM_KINDS
 from altr.data.generate.house import House, pose_matrix
-from altr.data.generate.vocab_rule import SPECIALS
+from altr.data.vocab import SPECIALS
 
 GLOVE_DIM = 300
 
