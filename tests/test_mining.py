@@ -8,6 +8,7 @@ import json
 import math
 import tempfile
 import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -191,25 +192,112 @@ def test_arrays_variant_matches_the_list_variant(grids):
     assert arrays.counts.shape == (20, 3) and arrays.counts.sum() == len(listed)
 
 
-def test_mining_releases_the_gil(grids):
-    # A Python thread counting while mining runs: with the GIL held it could not advance.
-    batch = grid_batch(64) * 200
-    ticks, stop = [0], threading.Event()
+def bipartite_trap(directory: Path, scan: str) -> None:
+    """A complete bipartite graph (sides v0-v7 and v8-v17) within 1 m of the origin, except v16
+    and v17, 20 m away. A walk with an even number of edges from side A ends on side A, never
+    far, but the hop-count pruning cannot see parity: every random-walk search for
+    `TRAP_PATH` spends its whole expansion budget and finds nothing (no output to build)."""
+    side = 8
+    positions = [(math.cos(i) * 0.5, math.sin(i) * 0.5, 0.0) for i in range(2 * side)]
+    positions += [(20.0, 0.0, 0.0), (0.0, 20.0, 0.0)]
+    edges = [(a, b) for a in range(side) for b in range(side, 2 * side + 2)]
+    write_scan(directory, scan, positions, edges)
 
-    def count():
-        while not stop.is_set():
-            ticks[0] += 1
 
-    counter = threading.Thread(target=count)
-    counter.start()
-    try:
-        before = ticks[0]
-        altr_core.mine_negatives(grids, batch, threads=1)
-        during = ticks[0] - before
-    finally:
-        stop.set()
-        counter.join()
-    assert during > 1000
+TRAP_PATH = vps(0, 8, 1, 9, 2, 10, 3, 11, 4)
+
+
+@pytest.fixture(scope="module")
+def trap():
+    with tempfile.TemporaryDirectory() as tmp:
+        bipartite_trap(Path(tmp), "trap")
+        yield altr_core.load_world(tmp)
+
+
+def mine_the_trap(world) -> list:
+    """About 0.3 s of native work (200 exhausted searches) with an empty result."""
+    return altr_core.mine_negatives(world, [("trap", TRAP_PATH)] * 200, ps=0, rw=1, pr=0,
+                                    threads=1)
+
+
+def progress_while_running(call) -> float:
+    """Runs `call` in a worker thread while this thread spins a pure-Python loop; returns the
+    fraction of the milliseconds of the middle half of the call in which the loop advanced.
+
+    Near 0 when the call holds the GIL: the loop only runs at the call's edges (CPython hands
+    the GIL over around them, every 5 ms), which the quarters cut off at either end exclude.
+    Counting stops once the worker has returned (the event is set only after the call)."""
+    ticks: set[int] = set()
+    window: dict[str, float] = {}
+    returned = threading.Event()
+
+    def work() -> None:
+        window["start"] = time.perf_counter()
+        call()
+        window["end"] = time.perf_counter()
+        returned.set()
+
+    worker = threading.Thread(target=work)
+    worker.start()
+    clock = time.perf_counter
+    while not returned.is_set():
+        ticks.add(int(clock() * 1000))
+    worker.join()
+    start, end = window["start"] * 1000, window["end"] * 1000
+    quarter = (end - start) / 4
+    low, high = math.ceil(start + quarter), math.floor(end - quarter)
+    assert high - low >= 20, f"the call took {end - start:.0f} ms, too short to judge"
+    return sum(low <= t < high for t in ticks) / (high - low)
+
+
+# The loop advances in about half of the milliseconds on 2 loaded cores with the GIL released,
+# and in none with it held.
+PROGRESS_WITH_THE_GIL_RELEASED = 0.2
+
+
+def test_mining_releases_the_gil(trap):
+    assert mine_the_trap(trap) == []
+    progress = progress_while_running(lambda: mine_the_trap(trap))
+    assert progress >= PROGRESS_WITH_THE_GIL_RELEASED, progress
+
+
+def test_the_gil_check_reports_a_call_that_holds_the_gil(trap):
+    # sum(range(n)) runs in C without releasing the GIL, like a binding that forgot to: the
+    # check must see no progress, or passing it would prove nothing. Sized to the mining call.
+    started = time.perf_counter()
+    mine_the_trap(trap)
+    mining = time.perf_counter() - started
+    started = time.perf_counter()
+    sum(range(10**6))
+    n = int(10**6 * mining / (time.perf_counter() - started))
+    progress = progress_while_running(lambda: sum(range(n)))
+    assert progress < PROGRESS_WITH_THE_GIL_RELEASED, progress
+
+
+# altr_core's cap on the negatives of one kind per positive (mining::MAX_NEGATIVES_PER_KIND).
+MAX_PER_KIND = 1000
+
+
+def snake(length: int) -> list[str]:
+    """A walk through the 8 x 8 grid row by row, alternating direction."""
+    return vps(*[8 * (k // 8) + (k % 8 if k // 8 % 2 == 0 else 7 - k % 8) for k in range(length)])
+
+
+@pytest.mark.parametrize("huge", [10**12, 2**63 - 1])
+def test_huge_counts_return_at_most_what_is_feasible(grids, huge):
+    # These used to abort the interpreter (an allocation of `pr` slots) or hang.
+    batch = [("grid", snake(16)), ("grid", snake(30)), ("grid", vps(0, 1, 2, 3, 11))]
+    arrays = altr_core.mine_negatives_arrays(grids, batch, ps=huge, rw=huge, pr=huge)
+    counts = arrays.counts.tolist()
+    assert counts[0] == [2, MAX_PER_KIND, MAX_PER_KIND]  # 15-edge walks and 14! orders abound
+    assert counts[1][0] == 2 and counts[1][2] == MAX_PER_KIND
+    assert counts[2][0] == 2 and counts[2][2] == 5  # 3! - 1 orders
+    for kind in ("ps", "rw", "pr"):
+        wanted = {"ps": 0, "rw": 0, "pr": 0, kind: huge}
+        one_kind = altr_core.mine_negatives(grids, batch, **wanted)
+        assert violations(grids, batch, one_kind, **wanted) == []
+        code = altr_core.MinedNegativeArrays.KINDS.index(kind)
+        assert len(one_kind) == arrays.counts[:, code].sum()
 
 
 @pytest.mark.parametrize(
@@ -223,7 +311,8 @@ def test_mining_releases_the_gil(grids):
         ([("grid", vps(0))], {"ps": -1}, ValueError, "ps must be >= 0"),
         ([("grid", vps(0))], {"min_distance": math.nan}, ValueError, "min_distance"),
         ([("grid", vps(0))], {"min_distance": -1.0}, ValueError, "min_distance"),
-        ([("grid", vps(0))], {"threads": 0}, ValueError, "threads"),
+        ([("grid", vps(0))], {"threads": 0}, ValueError, "threads.*got 0"),
+        ([("grid", vps(0))], {"threads": 100_000}, ValueError, "threads.*got 100000"),
         ([("grid", vps(0))], {"seed": -1}, ValueError, "seed"),
         ([("grid", vps(0)), "grid"], {}, TypeError, r"positives\[1\]"),
         ([("grid", "v0")], {}, TypeError, r"positives\[0\]"),

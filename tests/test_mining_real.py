@@ -5,7 +5,6 @@ independence, and agreement in counts with the pure-Python reference."""
 from __future__ import annotations
 
 import json
-import time
 
 import pytest
 
@@ -47,18 +46,6 @@ def test_train_counts_fall_short_only_where_nothing_else_exists(
 
 def test_thread_count_does_not_change_train_negatives(real_world, train_positives, mined):
     assert altr_core.mine_negatives(real_world, train_positives, seed=0, threads=1) == mined
-
-
-def test_mining_all_train_paths_is_fast(real_world, train_positives):
-    # The target is 0.5 s on 2 cores; the bound here leaves room for a loaded CI machine.
-    best = min(_timed(real_world, train_positives) for _ in range(3))
-    assert best < 2.0, best
-
-
-def _timed(world, positives) -> float:
-    start = time.perf_counter()
-    altr_core.mine_negatives(world, positives, threads=2)
-    return time.perf_counter() - start
 
 
 def test_reference_agrees_on_counts_for_a_sample_of_scans(real_world, train_positives, tables):

@@ -13,7 +13,9 @@
 //!
 //! Negatives of one kind for one positive are distinct. Where a guarantee cannot be met (a tiny
 //! scan, a one-viewpoint path) fewer come back, never a violation; `MinedNegatives::counts`
-//! says how many. Work is bounded on every graph: the random-walk search is a randomised
+//! says how many. No positive gets more than `MAX_NEGATIVES_PER_KIND` of one kind, so that a
+//! huge request (`rw = 10^12`) returns what can feasibly be mined instead of exhausting memory
+//! or enumerating every walk of a scan. Work is bounded on every graph: the random-walk search is a randomised
 //! depth-first search with backtracking and a fixed expansion budget.
 //!
 //! Randomness: the negatives of kind `k` (0 = PS, 1 = RW, 2 = PR) for positive `i` are drawn
@@ -56,6 +58,18 @@ pub use reorder::partial_reorderings;
 #[cfg(test)]
 use reorder::{distinct_permutations, lexicographic_rank, order_of_rank};
 pub use walks::{random_walks, WalkScratch, WalkTables, WALK_SEARCH_BUDGET};
+
+/// The most negatives of one kind one positive can get (asking for more returns this many at
+/// most). Far above any training setting (the paper uses 3 or 4), low enough that the output
+/// of a whole batch fits in memory and the random-walk searches end in reasonable time.
+pub const MAX_NEGATIVES_PER_KIND: usize = 1000;
+
+/// The most threads `mine_negatives` starts on a local pool: 8 per available core, and at least
+/// 256. Far more buys nothing and starting them takes minutes (100,000 threads).
+pub fn max_threads() -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    cores.saturating_mul(8).max(256)
+}
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum NegativeKind {
@@ -194,7 +208,7 @@ struct ChunkOutput {
 /// Errors (before any mining): `UnknownScan`, `UnknownViewpoint`, `NotAnEdge` (a path with a
 /// jump or a repeated viewpoint in a row) and `InvalidInput` (an empty path), each wrapped in
 /// `InItem` labelled "positive {i}" for the first bad positive in batch order; `InvalidInput`
-/// for a negative or NaN `min_distance` and for zero threads.
+/// for a negative or NaN `min_distance` and for zero threads or more than `max_threads()`.
 pub fn mine_negatives<'w, S, P>(
     world: &'w World,
     positives: &[(S, P)],
@@ -219,8 +233,12 @@ where
     match threads {
         None => work(),
         Some(0) => Err(CoreError::InvalidInput(
-            "threads must be at least 1 (or None for the default pool)".into(),
+            "threads must be at least 1 (or None for the default pool), got 0".into(),
         )),
+        Some(n) if n > max_threads() => Err(CoreError::InvalidInput(format!(
+            "threads must be at most {} (8 per available core, at least 256), got {n}",
+            max_threads()
+        ))),
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build()
@@ -429,7 +447,7 @@ fn mine_one(
     let picks = sample_distinct(
         &mut rng_for(NegativeKind::PathSubstitution),
         others,
-        config.ps.min(others),
+        config.ps.min(others).min(MAX_NEGATIVES_PER_KIND),
     );
     output.substitutes.extend(
         picks

@@ -2,6 +2,7 @@
 //! order, drawn exactly (by lexicographic rank, without replacement) when there are few
 //! distinct orders and rejection-sampled when there are many.
 
+use super::MAX_NEGATIVES_PER_KIND;
 use crate::rng::{sample_distinct, shuffle};
 use rand_chacha::ChaCha8Rng;
 use std::collections::HashSet;
@@ -10,14 +11,16 @@ use std::collections::HashSet;
 /// the case for R2R's paths of at most 7 viewpoints); beyond it they are rejection-sampled.
 const ENUMERATE_REORDERINGS_UP_TO: u128 = 5040;
 
-/// Appends up to `wanted` distinct reorderings of the reference's interior (ends kept), none
-/// equal to the reference order, to `out`; returns how many.
+/// Appends up to `wanted` (at most `MAX_NEGATIVES_PER_KIND`) distinct reorderings of the
+/// reference's interior (ends kept), none equal to the reference order, to `out`; returns how
+/// many.
 pub fn partial_reorderings(
     reference: &[usize],
     wanted: usize,
     rng: &mut ChaCha8Rng,
     out: &mut Vec<usize>,
 ) -> usize {
+    let wanted = wanted.min(MAX_NEGATIVES_PER_KIND);
     if wanted == 0 || reference.len() < 4 {
         return 0;
     }

@@ -374,6 +374,96 @@ fn search_budget_bounds_hard_instances() {
     assert!(started.elapsed().as_secs_f64() < 2.0);
 }
 
+/// A path through every viewpoint of the w-wide grid, row by row, alternating direction.
+fn snake(w: usize, length: usize) -> Vec<usize> {
+    (0..length)
+        .map(|k| {
+            let (row, col) = (k / w, k % w);
+            row * w + if row % 2 == 0 { col } else { w - 1 - col }
+        })
+        .collect()
+}
+
+#[test]
+fn huge_counts_return_at_most_the_cap_without_exhausting_memory() {
+    // Reorderings of a 14-viewpoint interior (8.7e10 orders) used to be drawn exactly into one
+    // allocation of `pr` slots, and 28 interior viewpoints ran `8 * pr` shuffles.
+    let world = grid(8, 8, 2.0);
+    let positives = vec![
+        positive("grid", &snake(8, 16)),
+        positive("grid", &snake(8, 30)),
+        positive("grid", &[0, 1, 2, 3, 11]),
+        positive("grid", &[9, 10]),
+    ];
+    let config = MiningConfig {
+        ps: usize::MAX,
+        rw: usize::MAX,
+        pr: usize::MAX,
+        ..MiningConfig::default()
+    };
+    let mined = mine_negatives(&world, &positives, &config, None).unwrap();
+    let cap = MAX_NEGATIVES_PER_KIND;
+    assert_eq!(mined.counts[0][0], 3, "every other path substitutes");
+    assert_eq!(mined.counts[0][2], cap, "more orders than the cap");
+    assert_eq!(mined.counts[1][2], cap);
+    assert_eq!(mined.counts[2][2], 5, "3! - 1 orders");
+    assert!(mined.counts.iter().all(|c| c.iter().all(|&k| k <= cap)));
+    // 15 edges from a grid corner: far more self-avoiding walks than the cap
+    assert_eq!(mined.counts[0][1], cap);
+    assert!(violations(&world, &positives, &config, &mined).is_empty());
+}
+
+#[test]
+fn many_walks_are_the_first_few_walks_extended() {
+    // Asking for more walks than are compared linearly (they are then deduplicated by hash
+    // sets) keeps the walks a smaller request gets, so the switch changes no output.
+    let world = grid(8, 8, 2.0);
+    let positives = vec![
+        positive("grid", &snake(8, 9)),
+        positive("grid", &[0, 1, 2, 10]),
+    ];
+    let walks = |rw: usize| {
+        let config = MiningConfig {
+            ps: 0,
+            rw,
+            pr: 0,
+            seed: 3,
+            ..MiningConfig::default()
+        };
+        let mined = mine_negatives(&world, &positives, &config, Some(1)).unwrap();
+        assert!(violations(&world, &positives, &config, &mined).is_empty());
+        owned(&mined)
+    };
+    let many = walks(200);
+    for rw in [1, 5, 16] {
+        let few = walks(rw);
+        let prefix: Vec<_> = (0..positives.len())
+            .flat_map(|i| many.iter().filter(move |n| n.0 == i).take(rw))
+            .cloned()
+            .collect();
+        assert_eq!(few, prefix, "rw = {rw}");
+    }
+    assert!(many.iter().filter(|n| n.0 == 0).count() > 100);
+}
+
+#[test]
+fn absurd_thread_counts_are_rejected_naming_the_value() {
+    // 100,000 threads used to be started (minutes); zero is rejected too
+    let world = grid(3, 3, 3.0);
+    let positives = [positive("grid", &[0, 1])];
+    let config = MiningConfig::default();
+    for threads in [0, 100_000, max_threads() + 1] {
+        let message = mine_negatives(&world, &positives, &config, Some(threads))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            message.contains("threads") && message.contains(&threads.to_string()),
+            "{message}"
+        );
+    }
+    assert!(mine_negatives(&world, &positives, &config, Some(max_threads().min(64))).is_ok());
+}
+
 #[test]
 fn bad_inputs_name_the_culprit() {
     let world = grid(3, 3, 3.0);

@@ -16,13 +16,19 @@
 //! That is the order of `ScanGraph::adjacency` (sorted, no duplicates, no loops), so the random
 //! choices, and with them the output, are exactly those of a search over adjacency lists.
 
+use super::MAX_NEGATIVES_PER_KIND;
 use crate::graph::ScanGraph;
 use crate::rng::{below, shuffle};
 use rand_chacha::ChaCha8Rng;
+use std::collections::HashSet;
 
 /// Expansions (viewpoints pushed onto the walk) one random-walk search may make before it
 /// gives up; bounds the work per negative on any graph.
 pub const WALK_SEARCH_BUDGET: usize = 1 << 15;
+
+/// Up to this many walks wanted, a new walk is checked against the earlier ones by a scan of
+/// the output; beyond it by hash sets (the same answer, without quadratic work).
+const COMPARE_LINEARLY_UP_TO: usize = 16;
 
 /// Marks the viewpoints of no far row in `WalkTables::far_slot`.
 const NO_ROW: u32 = u32::MAX;
@@ -333,12 +339,13 @@ impl WalkScratch {
     }
 }
 
-/// Appends up to `wanted` distinct random-walk negatives of the reference (see the `mining`
-/// docs), none equal to the reference, to `out` (each `reference.len()` long); returns how
-/// many. `tables` must have been built with this reference among its `references`. Each picks
-/// its direction (from the start, or towards the goal: searched from the goal, then reversed)
-/// at random and falls back to the other direction when the first has no new walk; a direction
-/// that failed once is not searched again.
+/// Appends up to `wanted` (at most `MAX_NEGATIVES_PER_KIND`) distinct random-walk negatives of
+/// the reference (see the `mining` docs), none equal to the reference, to `out` (each
+/// `reference.len()` long); returns how many. `tables` must have been built with this
+/// reference among its `references`. Each picks its direction (from the start, or towards the
+/// goal: searched from the goal, then reversed) at random and falls back to the other
+/// direction when the first has no new walk; a direction that failed once is not searched
+/// again.
 pub fn random_walks(
     tables: &WalkTables,
     reference: &[usize],
@@ -347,6 +354,7 @@ pub fn random_walks(
     scratch: &mut WalkScratch,
     out: &mut Vec<usize>,
 ) -> usize {
+    let wanted = wanted.min(MAX_NEGATIVES_PER_KIND);
     if wanted == 0 || reference.is_empty() {
         return 0;
     }
@@ -355,6 +363,11 @@ pub fn random_walks(
     let base = out.len();
     scratch.prepare(tables.blocks, edges);
     scratch.mark_far(tables, reference);
+    // For many walks: the earlier ones in output orientation (looked up by forward searches,
+    // direction 0) and reversed (by backward searches, direction 1), so that a walk is looked
+    // up as searched, without copying it.
+    let hashed = wanted > COMPARE_LINEARLY_UP_TO;
+    let mut earlier_sets: [HashSet<Vec<usize>>; 2] = Default::default();
     let mut found = 0;
     let mut alive = [true, true];
     while found < wanted && (alive[0] || alive[1]) {
@@ -379,8 +392,14 @@ pub fn random_walks(
                 }
             };
             let earlier = &out[base..];
+            let earlier_set = &earlier_sets[direction];
             let is_new = |walk: &[usize]| {
-                !same(walk, reference) && !earlier.chunks(length).any(|f| same(walk, f))
+                !same(walk, reference)
+                    && if hashed {
+                        !earlier_set.contains(walk)
+                    } else {
+                        !earlier.chunks(length).any(|f| same(walk, f))
+                    }
             };
             if scratch.search(tables, root, edges, rng, is_new) {
                 let walk = scratch.walk.as_slice();
@@ -388,6 +407,11 @@ pub fn random_walks(
                     out.extend(walk.iter().rev());
                 } else {
                     out.extend_from_slice(walk);
+                }
+                if hashed {
+                    let added = out[out.len() - length..].to_vec();
+                    earlier_sets[1].insert(added.iter().rev().copied().collect());
+                    earlier_sets[0].insert(added);
                 }
                 got = true;
                 break;

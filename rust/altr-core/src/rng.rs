@@ -20,6 +20,7 @@
 
 use rand_chacha::ChaCha8Rng;
 use rand_core::{Rng, SeedableRng};
+use std::collections::HashSet;
 
 /// The ChaCha8 stream number `item` under key `seed` (see the module docs for the layout).
 pub fn stream(seed: u64, item: u64) -> ChaCha8Rng {
@@ -55,18 +56,30 @@ pub fn shuffle<R: Rng + ?Sized, T>(rng: &mut R, items: &mut [T]) {
     }
 }
 
+/// Up to this many draws, `sample_distinct` checks membership by scanning what it has chosen.
+const SCAN_CHOSEN_UP_TO: usize = 32;
+
 /// `k` distinct integers from `0..n` (`k <= n`), uniformly over k-subsets (Floyd's
-/// algorithm: O(k^2) work whatever `n` is), then shuffled so the order is uniform too.
+/// algorithm: O(k) draws whatever `n` is), then shuffled so the order is uniform too.
+/// Membership is checked by scanning the chosen values up to `SCAN_CHOSEN_UP_TO` draws and in
+/// a hash set beyond (the same answers, so the same output, without O(k^2) work).
 pub fn sample_distinct<R: Rng + ?Sized>(rng: &mut R, n: usize, k: usize) -> Vec<usize> {
     assert!(k <= n, "cannot draw {k} distinct values from {n}");
     let mut chosen: Vec<usize> = Vec::with_capacity(k);
+    let mut members: HashSet<usize> = HashSet::new();
+    let hashed = k > SCAN_CHOSEN_UP_TO;
     for j in (n - k)..n {
         let t = below(rng, j + 1);
-        if chosen.contains(&t) {
-            chosen.push(j);
+        let taken = if hashed {
+            !members.insert(t)
         } else {
-            chosen.push(t);
+            chosen.contains(&t)
+        };
+        let pick = if taken { j } else { t };
+        if hashed && taken {
+            members.insert(j);
         }
+        chosen.push(pick);
     }
     shuffle(rng, &mut chosen);
     chosen
@@ -128,6 +141,29 @@ mod tests {
                 assert_eq!(sorted.len(), k);
                 assert!(s.iter().all(|&x| x < n));
             }
+        }
+    }
+
+    #[test]
+    fn sample_distinct_draws_the_same_with_hashed_membership() {
+        // Floyd's algorithm with a scan of the chosen values, as used up to SCAN_CHOSEN_UP_TO:
+        // the hash set beyond it must give exactly the same draws.
+        let scanned = |rng: &mut ChaCha8Rng, n: usize, k: usize| {
+            let mut chosen: Vec<usize> = Vec::new();
+            for j in (n - k)..n {
+                let t = below(rng, j + 1);
+                chosen.push(if chosen.contains(&t) { j } else { t });
+            }
+            shuffle(rng, &mut chosen);
+            chosen
+        };
+        for (n, k) in [(40, 33), (100, 100), (5039, 1000), (1 << 40, 64)] {
+            let (mut a, mut b) = (stream(9, n as u64), stream(9, n as u64));
+            assert_eq!(
+                sample_distinct(&mut a, n, k),
+                scanned(&mut b, n, k),
+                "{n} {k}"
+            );
         }
     }
 

@@ -203,8 +203,9 @@ impl<'py> Ids<'py> {
 ///   different order (paths of 4 or more viewpoints); not necessarily a walk.
 ///
 /// Negatives of one kind for one positive are distinct. Where a guarantee cannot be met
-/// (a tiny scan, no other path in the batch) fewer come back; see `mine_negatives_arrays`
-/// for per-positive counts. Deterministic in `seed` whatever `threads` (None: all cores).
+/// (a tiny scan, no other path in the batch) fewer come back, and never more than 1000 of one
+/// kind per positive; see `mine_negatives_arrays` for per-positive counts. Deterministic in
+/// `seed` whatever `threads` (None: all cores; at most 8 per core or 256, whichever is more).
 ///
 /// Raises KeyError for an unknown scan or viewpoint, ValueError for an empty path, a move
 /// that is not an edge, or a bad parameter, TypeError for a malformed positive; the message
