@@ -1,4 +1,4 @@
-"""Figure 3: the alignment matrix A = H^X (H^V)^T (Eq. 12) of one instruction-path pair for a
+"""Figure 3: the alignment matrix A = H^X (H^V)^T (Eq. 7) of one instruction-path pair for a
 CMA model trained with all negatives and one trained with PS negatives only.
 
     python -m paper_tables.figure3_alignment [--data-dir DIR] [--split val_unseen] [--index 0]
@@ -94,7 +94,7 @@ def plot_alignment(panels: Sequence[tuple[str, np.ndarray, Sequence[str], Sequen
                       [f"{i}\n{vp[:6]}" for i, vp in enumerate(viewpoints)], fontsize=6)
         ax.set_yticks(range(len(tokens)), list(tokens), fontsize=max(3, min(7, 400 // len(tokens))))
         ax.legend(loc="lower right", fontsize=7)
-        fig.colorbar(image, ax=ax, shrink=0.8, label="A (Eq. 12)")
+        fig.colorbar(image, ax=ax, shrink=0.8, label="A (Eq. 7)")
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=dpi)  # no bbox_inches="tight": the pixel size stays figsize * dpi
     plt.close(fig)
