@@ -20,7 +20,7 @@ import traceback
 from collections.abc import Sequence
 from types import ModuleType
 
-from paper_tables import TABLES
+from paper_tables import DEFAULT_TABLES, TABLES
 from paper_tables.common import (
     RESULTS_DIR,
     TableOptions,
@@ -55,8 +55,9 @@ def parse_args(argv: Sequence[str] | None) -> tuple[TableOptions, list[str]]:
     parser = argparse.ArgumentParser(prog="python -m altr.reproduce", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     add_common_arguments(parser)
-    parser.add_argument("--tables", default=",".join(TABLES),
-                        help="comma-separated keys of paper_tables.TABLES (default: all)")
+    parser.add_argument("--tables", default=",".join(DEFAULT_TABLES),
+                        help=f"comma-separated keys of paper_tables.TABLES ({', '.join(TABLES)}; "
+                             "default: the paper's, %(default)s)")
     args = parser.parse_args(argv)
     try:
         tables = parse_tables(args.tables)
@@ -66,7 +67,7 @@ def parse_args(argv: Sequence[str] | None) -> tuple[TableOptions, list[str]]:
     options = TableOptions(data_dir=resolve_data_dir(args.data_dir), out=out,
                            cache_dir=(args.cache or out / "runs").resolve(), scale=args.scale,
                            seed=args.seed, device=resolve_device(args.device),
-                           fresh=args.fresh)
+                           fresh=args.fresh, seeds=args.seeds)
     return options, tables
 
 

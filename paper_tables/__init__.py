@@ -3,11 +3,14 @@
 Each module defines NAME (its output file stem), TITLE and `run(options, cache) ->
 TableResult` (paper_tables.common), plus `main(argv)` for `python -m paper_tables.<module>`.
 `python -m altr.reproduce` runs the modules listed in TABLES in order; a new table plugs in
-with one line here.
+with one line here. DEFAULT_TABLES are the paper's; the others (our ablations) run when
+asked for with --tables.
 """
 
 TABLES: dict[str, str] = {
     "1": "paper_tables.table1_negative_mining",
     "3": "paper_tables.table3_tasks",
     "fig3": "paper_tables.figure3_alignment",
+    "ablation": "paper_tables.ablation_pretrain",
 }
+DEFAULT_TABLES: tuple[str, ...] = ("1", "3", "fig3")

@@ -37,6 +37,11 @@ class TableOptions:
     seed: int = 0
     device: str = "cpu"
     fresh: bool = False  # retrain even when the run cache holds a matching run
+    seeds: tuple[int, ...] = ()  # tables that judge claims over seeds train each row per seed
+
+    def all_seeds(self) -> tuple[int, ...]:
+        """The seeds a table trains each row with: `seeds`, or just `seed`."""
+        return self.seeds or (self.seed,)
 
 
 def resolve_data_dir(spec: str) -> Path:
@@ -72,8 +77,13 @@ def add_common_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--data-dir", default=DEFAULT_DATA_DIR,
                         help="a directory in the R2R layout, 'real' (shared R2R data) or "
                              "'embedded:<smoke|default|large>' (default: %(default)s)")
-    parser.add_argument("--scale", default="default", choices=("smoke", "default", "paper"))
+    from altr.pretrain.config import PRESETS
+
+    parser.add_argument("--scale", default="default", choices=tuple(PRESETS))
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seeds", type=parse_seeds, default=(),
+                        help="comma-separated seeds: Tables 1 and 3 train every row once per seed "
+                             "and report mean and spread (default: --seed only)")
     parser.add_argument("--out", type=Path, default=None,
                         help="output directory (default: results/<table>/ in the repository)")
     parser.add_argument("--cache", type=Path, default=None,
@@ -96,7 +106,34 @@ def parse_table_options(argv: Sequence[str] | None, table: str, module: str,
         seed=args.seed,
         device=resolve_device(args.device),
         fresh=args.fresh,
+        seeds=args.seeds,
     )
+
+
+def parse_seeds(spec: str) -> tuple[int, ...]:
+    try:
+        seeds = tuple(int(s) for s in spec.split(",") if s.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--seeds must be comma-separated integers, got {spec!r}") from None
+    if not seeds or len(set(seeds)) != len(seeds):
+        raise argparse.ArgumentTypeError(f"--seeds needs distinct integers, got {spec!r}")
+    return seeds
+
+
+def mean_and_spread(values: Sequence[float]) -> tuple[float, float]:
+    """Mean and sample standard deviation (0 for a single value) of per-seed numbers."""
+    if not values:
+        raise ValueError("mean_and_spread: no values")
+    mean = sum(values) / len(values)
+    if len(values) == 1:
+        return mean, 0.0
+    return mean, math.sqrt(sum((v - mean) ** 2 for v in values) / (len(values) - 1))
+
+
+def seed_verdicts(claim_pairs: Sequence[tuple[str, str]], per_seed: Sequence[Mapping[str, float]]) -> str:
+    """'k of n seeds' for which an ordering claim holds, for the notes of a table."""
+    held = sum(ordering_holds(values, claim_pairs) for values in per_seed)
+    return f"{held} of {len(per_seed)} seeds"
 
 
 # ----------------------------------------------------------------------------- orderings
@@ -261,6 +298,7 @@ def environment(options: TableOptions) -> dict[str, Any]:
         "device": device_name,
         "git": git_revision(),
         "seed": options.seed,
+        "seeds": list(options.all_seeds()),
         "scale": options.scale,
         "data_dir": str(options.data_dir),
         "run_cache": str(options.cache_dir),

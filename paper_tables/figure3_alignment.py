@@ -7,7 +7,11 @@ The paper claims a diagonal pattern for all negatives and none for PS only. We m
 diagonality(A) = Pearson correlation between a token's position and the path step it aligns
 with most (argmax over the row); 1 is a perfect monotone diagonal, about 0 no pattern.
 Besides the plotted pair we average it over the first --n-pairs pairs of the split, since a
-single pair is anecdotal.
+single pair is anecdotal. A second measure does not depend on argmaxes: the interaction
+share of A (altr.pretrain.diagnostics.interaction_share), the part of A's variance that is
+neither a token effect nor a step effect; a token-independent A (every token picks the same
+step) has share 0. Without --index the plotted pair is the first of the split whose path has
+6 or 7 viewpoints, long enough for a diagonal to show.
 """
 
 from __future__ import annotations
@@ -37,7 +41,8 @@ from paper_tables.run_cache import RunCache, run_entry
 NAME = "figure3"
 TITLE = "Figure 3: cross-modal alignment, all negatives vs PS only (CMA training)"
 COLUMNS = ["model", "diagonality_shown_pair", "diagonality_mean", "diagonality_std",
-           "n_pairs", "run_key"]
+           "interaction_share_shown_pair", "interaction_share_mean", "n_pairs", "run_key"]
+PLOT_STEPS = (6, 7)  # path lengths (viewpoints) a plotted pair is picked from
 MODELS: tuple[tuple[str, tuple[str, ...]], ...] = (("all", ("ps", "pr", "rw")), ("ps", ("ps",)))
 PANEL_TITLES = {"all": "(a) trained with PS, PR, RW negatives", "ps": "(b) PS negatives only"}
 FIGSIZE = (13.0, 7.0)
@@ -136,12 +141,33 @@ def _count_pairs(data_dir: Path, split: str) -> int:
     return len(DataDir(data_dir).instructions(split))
 
 
-def run(options: TableOptions, cache: RunCache, split: str = "val_unseen", index: int = 0,
+def _path_lengths(data_dir: Path, split: str) -> list[int]:
+    from altr.data import DataDir
+
+    return [len(ins.path) for ins in DataDir(data_dir).instructions(split)]
+
+
+def default_pair(lengths: Sequence[int]) -> int:
+    """The first pair whose path has PLOT_STEPS viewpoints (else the longest path's pair)."""
+    for i, n in enumerate(lengths):
+        if n in PLOT_STEPS:
+            return i
+    if not lengths:
+        raise ValueError("figure 3: the split has no instruction-path pairs")
+    return int(np.argmax(lengths))
+
+
+def run(options: TableOptions, cache: RunCache, split: str = "val_unseen", index: int | None = None,
         n_pairs: int = 20, alignment_fn: AlignmentFn | None = None,
-        count_pairs: Callable[[Path, str], int] = _count_pairs) -> TableResult:
+        count_pairs: Callable[[Path, str], int] = _count_pairs,
+        path_lengths: Callable[[Path, str], Sequence[int]] = _path_lengths) -> TableResult:
+    from altr.pretrain.diagnostics import interaction_share
+
     start = time.perf_counter()
     options.out.mkdir(parents=True, exist_ok=True)
     align = alignment_fn or _default_alignment_fn(options.device)
+    if index is None:
+        index = default_pair(path_lengths(options.data_dir, split))
     available = count_pairs(options.data_dir, split)
     if not 0 <= index < available:
         raise IndexError(f"figure 3: --index {index} out of range for {split} "
@@ -158,27 +184,34 @@ def run(options: TableOptions, cache: RunCache, split: str = "val_unseen", index
         np.save(options.out / f"{NAME}_alignment_{model}.npy", matrix)
         write_matrix_csv(options.out / f"{NAME}_alignment_{model}.csv", matrix, tokens,
                          viewpoints)
-        scores = [diagonality(align(record.checkpoint, options.data_dir, split, i)[0])
-                  for i in range(n_pairs)]
+        matrices = [align(record.checkpoint, options.data_dir, split, i)[0] for i in range(n_pairs)]
+        scores = [diagonality(m) for m in matrices]
+        shares = [interaction_share(m) for m in matrices]
         rows.append({"model": model, "diagonality_shown_pair": diagonality(matrix),
                      "diagonality_mean": float(np.mean(scores)),
-                     "diagonality_std": float(np.std(scores)), "n_pairs": n_pairs,
+                     "diagonality_std": float(np.std(scores)),
+                     "interaction_share_shown_pair": interaction_share(matrix),
+                     "interaction_share_mean": float(np.nanmean(shares)), "n_pairs": n_pairs,
                      "run_key": record.key})
     png = plot_alignment(panels, options.out / f"{NAME}.png")
-    means = {row["model"]: row["diagonality_mean"] for row in rows}
-    margin = means["all"] - means["ps"]
-    check = OrderingCheck(claim="all-negatives A more diagonal than PS-only A (mean "
-                                "diagonality)", split=split, paper_holds=True,
-                          ours_holds=margin > 0, paper_margin=float("nan"),
-                          ours_margin=margin, margin_format="+.2f")
+    checks = []
+    for column, what in (("diagonality_mean", "more diagonal (mean diagonality)"),
+                         ("interaction_share_mean", "more token-specific (mean interaction share)")):
+        means = {row["model"]: row[column] for row in rows}
+        margin = means["all"] - means["ps"]
+        checks.append(OrderingCheck(claim=f"all-negatives A {what} than PS-only A", split=split,
+                                    paper_holds=True, ours_holds=margin > 0, paper_margin=float("nan"),
+                                    ours_margin=margin, margin_format="+.2f"))
     tokens = panels[0][2]
     result = TableResult(
-        name=NAME, title=TITLE, columns=COLUMNS, rows=rows, checks=[check],
+        name=NAME, title=TITLE, columns=COLUMNS, rows=rows, checks=checks,
         notes=[f"paper: {FIGURE3_CLAIM}",
                f"shown pair: {split}[{index}], {len(tokens)} tokens: "
                f"\"{' '.join(tokens)}\"",
                "diagonality = Pearson correlation of token position with argmax path step "
-               f"(0 when every token picks the same step); mean/std over {split}[0:{n_pairs}]",
+               f"(0 when every token picks the same step); mean/std over {split}[0:{n_pairs}]; "
+               "interaction share = the share of A's variance that is neither a token nor a "
+               "step effect (0 when every token ranks the steps alike)",
                f"heatmap: {png.name}; matrices: {NAME}_alignment_{{all,ps}}.npy/.csv"],
         runs=[run_entry(r) for r in records.values()], wall_s=time.perf_counter() - start)
     write_table(result, options)
@@ -191,7 +224,9 @@ def main(argv: Sequence[str] | None = None) -> TableResult:
                                      description=TITLE)
     add_common_arguments(parser)
     parser.add_argument("--split", default="val_unseen")
-    parser.add_argument("--index", type=int, default=0, help="which pair of the split to plot")
+    parser.add_argument("--index", type=int, default=None,
+                        help="which pair of the split to plot (default: the first whose path has "
+                             "6 or 7 viewpoints)")
     parser.add_argument("--n-pairs", type=int, default=20,
                         help="pairs averaged for the diagonality statistic")
     args = parser.parse_args(argv)

@@ -68,11 +68,21 @@ class RunRecord:
     config: dict[str, Any]
     git: dict[str, Any]
     summary: dict[str, Any]  # history totals and the score kind the AUC was taken with
+    diagnostics: dict[str, Any] = dataclasses.field(default_factory=dict)  # altr.pretrain.diagnostics
 
     def as_dict(self) -> dict[str, Any]:
         return {"key": self.key, "label": self.label, "checkpoint": str(self.checkpoint),
                 "val_auc": self.val_auc, "wall_s": self.wall_s, "reused": self.reused,
-                "config": self.config, "git": self.git, "summary": self.summary}
+                "config": self.config, "git": self.git, "summary": self.summary,
+                "diagnostics": self.diagnostics}
+
+    def diagnostic(self, split: str, *path: str) -> float:
+        """A number of the run's diagnostics, e.g. ("val_unseen", "auc_by_kind", "ps");
+        nan when the run has none (a record written before diagnostics existed)."""
+        value: Any = self.diagnostics.get(split, {})
+        for key in path:
+            value = value.get(key, {}) if isinstance(value, dict) else {}
+        return float(value) if isinstance(value, (int, float)) else float("nan")
 
 
 def window_steps(history: Sequence[dict[str, Any]]) -> list[int]:
@@ -122,10 +132,10 @@ class RunCache:
         return self._train_fn(cfg)
 
     def pretrain(self, options: TableOptions, tasks: Sequence[str], negatives: Sequence[str],
-                 label: str) -> RunRecord:
+                 label: str, **overrides: Any) -> RunRecord:
         """The run of one table row: the config built from the table options (by
         `make_config`, `pretrain_config` unless a test injects another) run through the cache."""
-        return self.run(self._make_config(options, tasks, negatives), label)
+        return self.run(self._make_config(options, tasks, negatives, **overrides), label)
 
     def run(self, cfg: Any, label: str) -> RunRecord:
         key = config_key(cfg)
@@ -147,7 +157,7 @@ class RunCache:
             return RunRecord(key=stored["key"], label=label, checkpoint=checkpoint,
                              val_auc=stored["val_auc"], wall_s=stored["wall_s"], reused=True,
                              config=stored["config"], git=stored["git"],
-                             summary=stored["summary"])
+                             summary=stored["summary"], diagnostics=stored.get("diagnostics", {}))
         except (OSError, json.JSONDecodeError, KeyError, TypeError) as err:
             raise ValueError(f"run cache: unreadable record {record_path} ({err!r}); delete "
                              "that run directory or pass --fresh") from err
@@ -169,9 +179,10 @@ class RunCache:
         val_auc = {k: float(v) for k, v in dict(result.val_auc).items()}
         summary = {**history_summary(history),
                    "score_kind": str(getattr(result, "score_kind", "?"))}
+        diagnostics = dict(getattr(result, "diagnostics", {}) or {})
         stored = {"key": key, "checkpoint": stored_checkpoint, "val_auc": val_auc,
                   "wall_s": float(result.wall_s), "config": resolved_config_dict(cfg),
-                  "git": git_revision(), "summary": summary}
+                  "git": git_revision(), "summary": summary, "diagnostics": diagnostics}
         (run_dir / "history.json").write_text(json.dumps(history, indent=1) + "\n")
         tmp = run_dir / "run.json.tmp"
         tmp.write_text(json.dumps(stored, indent=2, sort_keys=True) + "\n")
@@ -179,17 +190,19 @@ class RunCache:
         self._fresh_done.add(key)
         return RunRecord(key=key, label=label, checkpoint=checkpoint, val_auc=val_auc,
                          wall_s=stored["wall_s"], reused=False, config=stored["config"],
-                         git=stored["git"], summary=stored["summary"])
+                         git=stored["git"], summary=stored["summary"], diagnostics=diagnostics)
 
 
-def pretrain_config(options: TableOptions, tasks: Sequence[str], negatives: Sequence[str]):
-    """The PretrainConfig for one table row; out_dir is set by the cache."""
+def pretrain_config(options: TableOptions, tasks: Sequence[str], negatives: Sequence[str],
+                    **overrides: Any):
+    """The PretrainConfig for one table row (`overrides`: config fields, e.g. an ablation's);
+    out_dir is set by the cache."""
     from altr.pretrain import PretrainConfig
 
     return PretrainConfig.preset(options.scale, data_dir=str(options.data_dir),
                                  out_dir=str(options.cache_dir / "pending"), tasks=tuple(tasks),
                                  negatives=tuple(negatives), seed=options.seed,
-                                 device=options.device)
+                                 device=options.device, **overrides)
 
 
 def run_entry(record: RunRecord) -> dict[str, Any]:

@@ -17,7 +17,9 @@ from paper_tables.common import (
     TableResult,
     as_percent,
     check_ordering,
+    mean_and_spread,
     parse_table_options,
+    seed_verdicts,
     write_table,
 )
 from paper_tables.paper_numbers import TABLE1_ROWS, TABLE1_VAL_UNSEEN_AUC
@@ -25,8 +27,9 @@ from paper_tables.run_cache import RunCache, run_entry
 
 NAME = "table1"
 TITLE = "Table 1: negative-mining strategies (CMA training, AUC on PR+RW validation negatives)"
-COLUMNS = ["negatives", "PS", "PR", "RW", "paper_val_unseen", "ours_val_seen",
-           "ours_val_unseen", "run_key", "wall_s"]
+COLUMNS = ["negatives", "PS", "PR", "RW", "paper_val_unseen", "ours_val_seen", "ours_val_seen_sd",
+           "ours_val_unseen", "ours_val_unseen_sd", "unseen_auc_vs_ps", "unseen_within_instruction",
+           "final_loss_cma", "loss_floor_cma", "n_seeds", "run_key", "wall_s"]
 
 
 def row_name(negatives: Sequence[str]) -> str:
@@ -57,34 +60,66 @@ def table1_checks(ours: dict[str, dict[str, float]]) -> list:
             for split in ("val_seen", "val_unseen")]
 
 
-def build_rows(records: dict[tuple[str, ...], Any]) -> tuple[list[dict], dict]:
+def per_seed_values(records: dict[tuple[str, ...], list[Any]]) -> list[dict[str, dict[str, float]]]:
+    """[{split: {row name: AUC %}} for each seed]."""
+    n_seeds = len(next(iter(records.values())))
+    return [{split: {row_name(r): as_percent(records[r][i].val_auc[split], f"{row_name(r)} {split}")
+                     for r in TABLE1_ROWS} for split in ("val_seen", "val_unseen")} for i in range(n_seeds)]
+
+
+def build_rows(records: dict[tuple[str, ...], list[Any]]) -> tuple[list[dict], dict]:
+    """Rows (means and spreads over each row's seeds) and {split: {row: mean AUC %}}."""
+    per_seed = per_seed_values(records)
     rows, ours = [], {"val_seen": {}, "val_unseen": {}}
     for negatives in TABLE1_ROWS:
-        record = records[negatives]
-        name = row_name(negatives)
-        seen = as_percent(record.val_auc["val_seen"], f"{name} val_seen")
-        unseen = as_percent(record.val_auc["val_unseen"], f"{name} val_unseen")
-        ours["val_seen"][name], ours["val_unseen"][name] = seen, unseen
-        rows.append({"negatives": name, "PS": "ps" in negatives, "PR": "pr" in negatives,
-                     "RW": "rw" in negatives,
-                     "paper_val_unseen": TABLE1_VAL_UNSEEN_AUC[frozenset(negatives)],
-                     "ours_val_seen": seen, "ours_val_unseen": unseen,
-                     "run_key": record.key, "wall_s": record.wall_s})
+        runs, name = records[negatives], row_name(negatives)
+        row: dict[str, Any] = {"negatives": name, "PS": "ps" in negatives, "PR": "pr" in negatives,
+                               "RW": "rw" in negatives,
+                               "paper_val_unseen": TABLE1_VAL_UNSEEN_AUC[frozenset(negatives)]}
+        for split in ("val_seen", "val_unseen"):
+            mean, spread = mean_and_spread([values[split][name] for values in per_seed])
+            ours[split][name] = row[f"ours_{split}"] = mean
+            row[f"ours_{split}_sd"] = spread
+        row["unseen_auc_vs_ps"] = 100 * mean_and_spread([r.diagnostic("val_unseen", "auc_by_kind", "ps")
+                                                         for r in runs])[0]
+        row["unseen_within_instruction"] = 100 * mean_and_spread(
+            [r.diagnostic("val_unseen", "within_instruction_auc") for r in runs])[0]
+        for key in ("final_loss_cma", "loss_floor_cma"):
+            row[key] = mean_and_spread([r.diagnostic("training", key) for r in runs])[0]
+        row.update(n_seeds=len(runs), run_key=" ".join(r.key for r in runs),
+                   wall_s=sum(r.wall_s for r in runs))
+        rows.append(row)
     return rows, ours
 
 
 def run(options: TableOptions, cache: RunCache) -> TableResult:
+    import dataclasses
+
     start = time.perf_counter()
-    records = {negatives: cache.pretrain(options, ("cma",), negatives,
-                                         label=f"cma/{row_name(negatives)}")
+    seeds = options.all_seeds()
+    records = {negatives: [cache.pretrain(dataclasses.replace(options, seed=seed), ("cma",), negatives,
+                                          label=f"cma/{row_name(negatives)}/seed{seed}")
+                           for seed in seeds]
                for negatives in TABLE1_ROWS}
     rows, ours = build_rows(records)
+    per_seed = per_seed_values(records)
+    verdicts = [f"\"{claim}\" holds on val unseen in {seed_verdicts(pairs, [v['val_unseen'] for v in per_seed])}"
+                for claim, pairs in claim_pairs().items()]
+    ps_pr = [("PS+PR", "PS"), ("PS+PR", "PR")]
+    verdicts.append("\"PS+PR beats PS and PR alone\" holds on val unseen in "
+                    + seed_verdicts(ps_pr, [v["val_unseen"] for v in per_seed]))
     result = TableResult(
         name=NAME, title=TITLE, columns=COLUMNS, rows=rows, checks=table1_checks(ours),
         notes=["AUC in %, validation negatives PR and RW only; the paper's column is "
                "validation unseen (its all-negatives row equals Table 3's CMA val unseen).",
-               f"scale={options.scale}, seed={options.seed}, data={options.data_dir}"],
-        runs=[run_entry(r) for r in records.values()],
+               f"ours: mean over seeds {list(seeds)} (sd: sample standard deviation); orderings "
+               "are judged on the means. " + "; ".join(verdicts) + ".",
+               "unseen_auc_vs_ps: positives against PS negatives; unseen_within_instruction: "
+               "each positive among its own PR/RW negatives; final_loss_cma against "
+               "loss_floor_cma, the loss of the best constant predictor (a run at its floor "
+               "learned nothing). See altr.pretrain.diagnostics.",
+               f"scale={options.scale}, seeds={list(seeds)}, data={options.data_dir}"],
+        runs=[run_entry(r) for rs in records.values() for r in rs],
         wall_s=time.perf_counter() - start)
     return write_table(result, options)
 

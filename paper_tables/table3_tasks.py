@@ -17,7 +17,9 @@ from paper_tables.common import (
     as_percent,
     chain,
     check_ordering,
+    mean_and_spread,
     parse_table_options,
+    seed_verdicts,
     write_table,
 )
 from paper_tables.paper_numbers import TABLE3_AUC
@@ -25,8 +27,14 @@ from paper_tables.run_cache import RunCache, run_entry
 
 NAME = "table3"
 TITLE = "Table 3: pre-training tasks (AUC on PR+RW validation negatives)"
-COLUMNS = ["training", "paper_val_seen", "ours_val_seen", "paper_val_unseen",
-           "ours_val_unseen", "score", "run_key", "wall_s"]
+COLUMNS = ["training", "paper_val_seen", "ours_val_seen", "ours_val_seen_sd", "paper_val_unseen",
+           "ours_val_unseen", "ours_val_unseen_sd", "unseen_auc_vs_ps", "unseen_within_instruction",
+           "unseen_shuffled_instructions", "n_seeds", "score", "run_key", "wall_s"]
+# Diagnostics (altr.pretrain.diagnostics, val unseen, mean over seeds) beside the headline:
+# (column, path into the run's diagnostics)
+DIAGNOSTIC_COLUMNS = (("unseen_auc_vs_ps", ("auc_by_kind", "ps")),
+                      ("unseen_within_instruction", ("within_instruction_auc",)),
+                      ("unseen_shuffled_instructions", ("shuffled_instruction_auc",)))
 ALL_NEGATIVES = ("ps", "pr", "rw")
 ROWS: tuple[tuple[str, ...], ...] = (("cma",), ("nvs",), ("cma", "nvs"))
 
@@ -60,34 +68,60 @@ def nvs_scoring_note() -> str:
             "it matches its instruction.")
 
 
-def build_rows(records: dict[tuple[str, ...], Any]) -> tuple[list[dict], dict]:
+def per_seed_values(records: dict[tuple[str, ...], list[Any]]) -> list[dict[str, dict[str, float]]]:
+    """[{split: {row name: AUC %}} for each seed], the seeds in the order trained."""
+    n_seeds = len(next(iter(records.values())))
+    return [{split: {row_name(t): as_percent(records[t][i].val_auc[split], f"{row_name(t)} {split}")
+                     for t in ROWS} for split in ("val_seen", "val_unseen")} for i in range(n_seeds)]
+
+
+def build_rows(records: dict[tuple[str, ...], list[Any]]) -> tuple[list[dict], dict]:
+    """Rows (means and spreads over the seeds of each row) and {split: {row: mean AUC %}}."""
+    per_seed = per_seed_values(records)
     rows, ours = [], {"val_seen": {}, "val_unseen": {}}
     for tasks in ROWS:
-        record, name = records[tasks], row_name(tasks)
-        seen = as_percent(record.val_auc["val_seen"], f"{name} val_seen")
-        unseen = as_percent(record.val_auc["val_unseen"], f"{name} val_unseen")
-        ours["val_seen"][name], ours["val_unseen"][name] = seen, unseen
-        rows.append({"training": name, "paper_val_seen": TABLE3_AUC[tasks]["val_seen"],
-                     "ours_val_seen": seen, "paper_val_unseen": TABLE3_AUC[tasks]["val_unseen"],
-                     "ours_val_unseen": unseen, "score": record.summary.get("score_kind"),
-                     "run_key": record.key,
-                     "wall_s": record.wall_s})
+        runs, name = records[tasks], row_name(tasks)
+        row: dict[str, Any] = {"training": name, "paper_val_seen": TABLE3_AUC[tasks]["val_seen"],
+                               "paper_val_unseen": TABLE3_AUC[tasks]["val_unseen"]}
+        for split in ("val_seen", "val_unseen"):
+            mean, spread = mean_and_spread([values[split][name] for values in per_seed])
+            ours[split][name] = row[f"ours_{split}"] = mean
+            row[f"ours_{split}_sd"] = spread
+        for column, path in DIAGNOSTIC_COLUMNS:
+            row[column] = 100.0 * mean_and_spread([r.diagnostic("val_unseen", *path) for r in runs])[0]
+        row.update(n_seeds=len(runs), score=runs[0].summary.get("score_kind"),
+                   run_key=" ".join(r.key for r in runs), wall_s=sum(r.wall_s for r in runs))
+        rows.append(row)
     return rows, ours
 
 
 def run(options: TableOptions, cache: RunCache) -> TableResult:
+    import dataclasses
+
     start = time.perf_counter()
-    records = {tasks: cache.pretrain(options, tasks, ALL_NEGATIVES,
-                                     label=f"{row_name(tasks).lower()}/PS+PR+RW")
+    records = {tasks: [cache.pretrain(dataclasses.replace(options, seed=seed), tasks, ALL_NEGATIVES,
+                                      label=f"{row_name(tasks).lower()}/PS+PR+RW/seed{seed}")
+                       for seed in options.all_seeds()]
                for tasks in ROWS}
     rows, ours = build_rows(records)
+    per_seed = per_seed_values(records)
+    seeds = options.all_seeds()
     result = TableResult(
         name=NAME, title=TITLE, columns=COLUMNS, rows=rows, checks=table3_checks(ours),
         notes=["AUC in %; training negatives PS+PR+RW, validation negatives PR and RW only. "
                "The CMA row is the same run as Table 1's all-negatives row.",
+               f"ours: mean over seeds {list(seeds)} (sd: sample standard deviation); the "
+               "orderings are judged on the means. CMA+NVS > CMA > NVS holds in "
+               + ", ".join(f"{split} {seed_verdicts(chain('CMA+NVS', 'CMA', 'NVS'), [v[split] for v in per_seed])}"
+                           for split in ("val_seen", "val_unseen")) + ".",
+               "unseen_auc_vs_ps: positives against PS negatives (other reference paths of the "
+               "house), which no score that ignores the instruction can separate; "
+               "unseen_within_instruction: each positive ranked among its own PR/RW negatives; "
+               "unseen_shuffled_instructions: the PR+RW AUC with every instruction swapped for "
+               "another path's (what needs no language). See altr.pretrain.diagnostics.",
                nvs_scoring_note(),
-               f"scale={options.scale}, seed={options.seed}, data={options.data_dir}"],
-        runs=[run_entry(r) for r in records.values()],
+               f"scale={options.scale}, seeds={list(seeds)}, data={options.data_dir}"],
+        runs=[run_entry(r) for rs in records.values() for r in rs],
         wall_s=time.perf_counter() - start)
     return write_table(result, options)
 

@@ -19,7 +19,29 @@ def test_presets_and_paper_sizes():
     assert paper.optimizer == "sgd" and not paper.cosine and not paper.balance_classes
     smoke = PretrainConfig.preset("smoke", steps=90)
     assert smoke.decay_every() == 30 and smoke.scale == "smoke"
-    assert set(PRESETS) == {"smoke", "default", "paper"}
+    assert set(PRESETS) == {"smoke", "default", "real", "real_quick", "paper"}
+    # the real-data scale: at least 5 epochs of the 14,039 R2R train instructions
+    real = PretrainConfig.preset("real")
+    assert real.steps * real.batch_instructions >= 5 * 14_039
+    assert (real.feature_source, real.feature_norm) == ("grounded", "global")
+    # one view convention everywhere
+    for scale in PRESETS:
+        cfg = PretrainConfig.preset(scale)
+        assert (cfg.view_frame, cfg.move_input, cfg.nvs_target) == ("arrival", "next", "learned")
+
+
+def test_view_convention_options_are_validated():
+    with pytest.raises(ValueError, match="view_frame"):
+        PretrainConfig(view_frame="house")
+    with pytest.raises(ValueError, match="move_input"):
+        PretrainConfig(move_input="sideways")
+    with pytest.raises(ValueError, match="nvs_target"):
+        PretrainConfig(nvs_target="query")
+    with pytest.raises(ValueError, match="view_dropout"):
+        PretrainConfig(view_dropout=1.0)
+    # configs written before feature_norm had modes still load
+    assert PretrainConfig(feature_norm=True).feature_norm == "per_dim"
+    assert PretrainConfig(feature_norm=False).feature_norm == "none"
 
 
 def test_unknown_keys_and_bad_values_are_errors(tmp_path):

@@ -38,7 +38,7 @@ def test_reproduce_trains_shared_runs_once_and_reports_paper_beside_ours(options
     assert "| CMA+NVS | 84.0 |" in report, "paper's number printed beside ours"
     assert "CMA+NVS > CMA > NVS" in report and "## Pre-training runs" in report
     runs_table = report.split("## Pre-training runs")[1]
-    assert runs_table.count("| cma/PS+PR+RW |") == 1, "the shared run is listed once"
+    assert runs_table.count("| cma/PS+PR+RW/seed0 |") == 1, "the shared run is listed once"
     assert runs_table.count("\n| ") == 1 + 9, "header + 7 Table 1 runs + NVS + CMA+NVS"
     assert (options.out / "table1" / "table1.csv").is_file()
     assert (options.out / "table3" / "environment.json").is_file()

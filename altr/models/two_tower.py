@@ -37,6 +37,8 @@ from altr.models.init import init_module, preserve_global_rng
 from altr.models.language import LanguageEncoder, LanguageEncoderConfig
 from altr.models.visual import VisualEncoder, VisualEncoderConfig
 
+NVS_TARGETS = ("learned", "state")
+
 
 @dataclass(frozen=True)
 class TwoTowerConfig:
@@ -46,6 +48,11 @@ class TwoTowerConfig:
     nvs_ks: tuple[int, ...] = field(default=(1, 2))
     cosine: bool = False  # A from L2-normalised projections times a learned temperature
     temperature: float = 5.0  # initial temperature when cosine
+    nvs_target: str = "learned"  # "learned": context-free pooling; "state": the encoder's own pooling
+
+    def __post_init__(self) -> None:
+        if self.nvs_target not in NVS_TARGETS:
+            raise ValueError(f"nvs_target must be one of {NVS_TARGETS}, got {self.nvs_target!r}")
 
     def to_dict(self) -> dict:
         return {
@@ -55,6 +62,7 @@ class TwoTowerConfig:
             "nvs_ks": list(self.nvs_ks),
             "cosine": self.cosine,
             "temperature": self.temperature,
+            "nvs_target": self.nvs_target,
         }
 
     @classmethod
@@ -66,6 +74,7 @@ class TwoTowerConfig:
             nvs_ks=tuple(int(k) for k in d["nvs_ks"]),
             cosine=bool(d.get("cosine", False)),
             temperature=float(d.get("temperature", 5.0)),
+            nvs_target=str(d.get("nvs_target", "state")),  # checkpoints older than the option
         )
 
 
@@ -101,6 +110,10 @@ class TwoTowerModel(nn.Module):
         self.score_scale = nn.Parameter(torch.ones(()))
         self.score_bias = nn.Parameter(torch.zeros(()))
         self.log_temperature = nn.Parameter(torch.tensor(float(np.log(cfg.temperature))), requires_grad=cfg.cosine)
+        if cfg.nvs_target == "learned":  # only then: DDP rejects parameters that get no gradient
+            with preserve_global_rng():
+                self.nvs_target_score = nn.Linear(cfg.visual.view_dim, 1)
+            init_module(self.nvs_target_score, generator)
         w = torch.empty(len(cfg.nvs_ks), cfg.visual.view_dim, cfg.visual.hidden)
         bound = 1.0 / np.sqrt(cfg.visual.hidden)
         nn.init.uniform_(w, -bound, bound, generator=generator)
@@ -120,6 +133,15 @@ class TwoTowerModel(nn.Module):
         return self.score_scale * cma_score(A, token_mask[pair_instr], step_mask) + self.score_bias
 
     # -- NVS ---------------------------------------------------------------------------
+    def nvs_targets(self, views: Tensor, encoder_pooled: Tensor) -> Tensor:
+        """The latents v_s (P, L, D + 4) NVS predicts, from prepared views (P, L, 36, D + 4):
+        "learned" pools each panorama with weights that depend on its views only; "state"
+        returns the encoder's own pooling `encoder_pooled` (query = the path's state)."""
+        if self.cfg.nvs_target == "state":
+            return encoder_pooled
+        weights = torch.softmax(self.nvs_target_score(views).squeeze(-1), dim=-1)
+        return torch.einsum("plv,plvd->pld", weights, views)
+
     def nvs_logits(self, visual: Tensor, latents: Tensor, step_mask: Tensor, candidates: Tensor, same_view: Tensor) -> NvsLogits:
         """visual (P, L, hidden) and latents (P, L, D + 4) of every path in the batch;
         candidates (B, C) pair indices per instruction (column 0 its positive, -1 = none);
@@ -173,15 +195,21 @@ class TwoTowerModel(nn.Module):
         pair_instr: Tensor,
         candidates: Tensor,
         same_view: Tensor,
+        orientations: Tensor | None = None,
+        moves: Tensor | None = None,
         *,
         cma: bool = True,
         nvs: bool = True,
     ) -> dict[str, Tensor]:
         """Run the towers once and the requested heads. The language tower runs only when
-        CMA is asked for (NVS never reads the instruction). Returns a dict with "cma_logits"
-        (P,) and "alignment" (P, n, L) for CMA, and "nvs_logits", "nvs_candidate_mask",
-        "nvs_row_mask" for NVS; "nvs_path_scores" (P,) whenever NVS is asked for."""
-        visual, latents, _ = self.visual(features, step_mask)
+        CMA is asked for (NVS never reads the instruction). `orientations` (P, L, 36, 4) and
+        `moves` (P, L, move_dim) are the per-step inputs of the view convention (see
+        altr.models.visual). Returns a dict with "cma_logits" (P,) and "alignment" (P, n, L)
+        for CMA, and "nvs_logits", "nvs_candidate_mask", "nvs_row_mask" for NVS;
+        "nvs_path_scores" (P,) whenever NVS is asked for."""
+        views = self.visual.views(features, orientations)
+        visual, pooled, _ = self.visual.encode_views(views, step_mask, moves)
+        latents = self.nvs_targets(views, pooled) if nvs else pooled
         out: dict[str, Tensor] = {}
         if cma:
             text, token_mask = self.language(tokens, lengths)

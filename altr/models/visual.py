@@ -4,9 +4,18 @@ v_t drives a stacked LSTM, h_t^V = LSTM(v_t, h_{t-1}^V).
 
 Choices (the paper leaves them open):
 - A step is a viewpoint of the path; its input is the (36, D) panorama feature of that
-  viewpoint, each view concatenated with [sin h, cos h, sin e, cos e] of the view itself. The
-  headings are absolute (view k looks at heading k * 30 degrees in the house frame), not
-  relative to the agent's heading: a mined path has no agent heading along it.
+  viewpoint, each view concatenated with [sin h, cos h, sin e, cos e] of the view itself, h
+  relative to the agent's heading on arrival at the viewpoint (altr.data.orientation: the
+  package's one view convention, shared with the agents and the speaker). Callers pass these
+  per-step orientations; without them the encoder falls back to the absolute house-frame
+  orientations of its `orientations` buffer (the ablation of that convention).
+- Optional move input (`move_dim` > 0): a per-step vector about the path's move at that step
+  (altr.data.orientation.PathGeometry: the turn of the next move relative to the arrival
+  heading and its elevation), concatenated to the pooled view as the LSTM input. Without it
+  the encoder cannot tell which way a path turned, so "turn left" cannot be grounded.
+- Optional dropout on the image features (`view_dropout`, not the orientation part) in
+  training: measured on the real data, unseen-house AUC is limited by overfitting to the 61
+  training houses, not by budget.
 - Attention(h_{t-1}, v_{t,1..36}): scaled dot product in an `attn_dim`-sized space (the
   paper's 128-unit cross-modal attention layer), q = W_q h_{t-1} (top LSTM layer),
   k_i = W_k v_{t,i}, weights softmax_i(q.k_i / sqrt(attn_dim)), v_t = sum_i w_i v_{t,i} (the
@@ -37,6 +46,8 @@ class VisualEncoderConfig:
     hidden: int = 512
     layers: int = 2
     attn_dim: int = 128
+    move_dim: int = 0  # size of the per-step move input (0 = none; altr.data.orientation.MOVE_DIM)
+    view_dropout: float = 0.0  # dropout on the image features in training
 
     @property
     def view_dim(self) -> int:
@@ -78,7 +89,8 @@ class VisualEncoder(nn.Module):
             self.query = nn.Linear(cfg.hidden, cfg.attn_dim)
             self.key = nn.Linear(cfg.view_dim, cfg.attn_dim)
             self.cells = nn.ModuleList(
-                nn.LSTMCell(cfg.view_dim if i == 0 else cfg.hidden, cfg.hidden) for i in range(cfg.layers)
+                nn.LSTMCell(cfg.view_dim + cfg.move_dim if i == 0 else cfg.hidden, cfg.hidden)
+                for i in range(cfg.layers)
             )
         if generator is not None:
             init_module(self, generator)
@@ -100,12 +112,22 @@ class VisualEncoder(nn.Module):
         self.feature_mean.copy_(mean_t)
         self.feature_std.copy_(torch.where(std_t > 1e-6, std_t, torch.ones_like(std_t)))
 
-    def views(self, features: Tensor) -> Tensor:
-        """Standardise and append the orientation feature: (..., 36, D) -> (..., 36, D + 4)."""
+    def views(self, features: Tensor, orientations: Tensor | None = None) -> Tensor:
+        """Standardise, drop out (training only) and append the orientation feature:
+        (..., 36, D) -> (..., 36, D + 4). `orientations` (..., 36, 4) per step; None = the
+        absolute orientations of the buffer."""
         if features.shape[-2:] != (N_VIEWS, self.cfg.feature_dim):
             raise ValueError(f"VisualEncoder: features end in {tuple(features.shape[-2:])}, expected (36, {self.cfg.feature_dim})")
         features = (features - self.feature_mean) / self.feature_std
-        orient = self.orientations.to(features.dtype).expand(*features.shape[:-2], N_VIEWS, 4)
+        if self.cfg.view_dropout > 0:
+            features = nn.functional.dropout(features, self.cfg.view_dropout, training=self.training)
+        if orientations is None:
+            orient = self.orientations.to(features.dtype).expand(*features.shape[:-2], N_VIEWS, 4)
+        else:
+            if orientations.shape != (*features.shape[:-1], 4):
+                raise ValueError(f"VisualEncoder: orientations {tuple(orientations.shape)} must be "
+                                 f"{(*features.shape[:-1], 4)}")
+            orient = orientations.to(features.dtype)
         return torch.cat([features, orient], dim=-1)
 
     def pool(self, views: Tensor, state: State) -> tuple[Tensor, Tensor]:
@@ -126,20 +148,32 @@ class VisualEncoder(nn.Module):
             x = h
         return new_state
 
-    def forward(self, features: Tensor, step_mask: Tensor) -> tuple[Tensor, Tensor, Tensor]:
+    def forward(
+        self, features: Tensor, step_mask: Tensor, orientations: Tensor | None = None, moves: Tensor | None = None
+    ) -> tuple[Tensor, Tensor, Tensor]:
         if features.dim() != 4 or step_mask.shape != features.shape[:2]:
             raise ValueError(
                 f"VisualEncoder: features {tuple(features.shape)} must be (B, L, 36, D) and "
                 f"step_mask (B, L), got {tuple(step_mask.shape)}"
             )
+        return self.encode_views(self.views(features, orientations), step_mask, moves)
+
+    def encode_views(self, views: Tensor, step_mask: Tensor, moves: Tensor | None = None) -> tuple[Tensor, Tensor, Tensor]:
+        """The recurrence over prepared views (B, L, 36, D + 4) (see `views`) and move inputs
+        (B, L, move_dim): (H^V, pooled v, attention weights)."""
         batch, length = step_mask.shape
-        views = self.views(features)
+        if self.cfg.move_dim:
+            if moves is None or moves.shape != (batch, length, self.cfg.move_dim):
+                got = None if moves is None else tuple(moves.shape)
+                raise ValueError(f"VisualEncoder: this encoder reads move inputs (B, L, {self.cfg.move_dim}), got {got}")
+            moves = moves.to(views.dtype)
         mask = step_mask.bool()
-        state = self.initial_state(batch, features.device)
+        state = self.initial_state(batch, views.device)
         outputs, pooled_all, weights_all = [], [], []
         for t in range(length):
             pooled, weights = self.pool(views[:, t], state)
-            new_state = self.step(pooled, state)
+            lstm_input = torch.cat([pooled, moves[:, t]], dim=-1) if self.cfg.move_dim else pooled
+            new_state = self.step(lstm_input, state)
             keep = mask[:, t, None]
             state = [(torch.where(keep, h1, h0), torch.where(keep, c1, c0)) for (h1, c1), (h0, c0) in zip(new_state, state, strict=True)]
             outputs.append(state[-1][0] * keep)

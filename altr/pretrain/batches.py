@@ -4,6 +4,14 @@ positive path and its negatives) into padded tensors.
 
 A batch holds whole instruction groups, so the NVS loss can use the negatives of the same
 instruction as its candidate set. Column 0 of `candidates` is always the positive.
+
+Orientation inputs follow the package's view convention (altr.data.orientation): at step t
+the views are relative to the arrival heading, and the start heading of a path is the R2R
+item's `heading`. A negative that starts where its positive starts (PR, RW from the start)
+takes the positive's heading; one that starts elsewhere (PS, RW towards the goal) has no
+R2R heading of its own, so it gets a heading drawn uniformly from a hash of (instruction,
+path): R2R's start headings are uniform too, so the start heading tells nothing about
+whether a path is a negative, and the same pair always gets the same heading.
 """
 
 from __future__ import annotations
@@ -12,9 +20,14 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+import hashlib
+import math
+
 import numpy as np
 import torch
 from torch import Tensor
+
+from altr.data.orientation import MOVE_DIM, PathGeometry
 
 if TYPE_CHECKING:
     import altr_core
@@ -31,6 +44,19 @@ class Group:
     token_ids: tuple[int, ...]
     paths: tuple[tuple[str, ...], ...]
     kinds: tuple[str, ...]  # "pos", then "ps" / "rw" / "pr" per negative
+    heading: float | None = None  # the positive's start heading (R2R `heading`); None = hashed
+
+    def start_heading(self, path: Sequence[str]) -> float:
+        """Start heading of one of the group's paths (see the module docstring)."""
+        if self.heading is not None and path and path[0] == self.paths[0][0]:
+            return float(self.heading)
+        return hashed_heading(self.key, path)
+
+
+def hashed_heading(key: str, path: Sequence[str]) -> float:
+    """A heading in [0, 2 pi) that is a fixed function of (key, path)."""
+    digest = hashlib.blake2b("\x1f".join([key, *path]).encode(), digest_size=8).digest()
+    return 2.0 * math.pi * int.from_bytes(digest, "little") / 2.0**64
 
 
 def mine_groups(
@@ -64,6 +90,7 @@ def mine_groups(
             key=ins.instr_id, scan=ins.scan, token_ids=tuple(ids),
             paths=(tuple(ins.path), *(p for _, p in negs)),
             kinds=(POSITIVE, *(k for k, _ in negs)),
+            heading=float(ins.heading) if getattr(ins, "heading", None) is not None else None,
         ))
     return groups
 
@@ -134,20 +161,37 @@ class PairBatch:
     candidates: Tensor  # (B, C) pair index per instruction, column 0 positive, -1 padding
     same_view: Tensor  # (B, C, L) bool, candidate's viewpoint at step s == the positive's
     kinds: list[str]  # (P,) "pos" / "ps" / "rw" / "pr"
+    orientations: Tensor | None = None  # (P, L, 36, 4) view orientations; None = absolute
+    moves: Tensor | None = None  # (P, L, 4) move inputs (altr.data.orientation)
 
     @property
     def n_pairs(self) -> int:
         return int(self.labels.shape[0])
 
     def to(self, device: torch.device | str) -> PairBatch:
+        def move(t: Tensor | None) -> Tensor | None:
+            return None if t is None else t.to(device)
+
         return PairBatch(self.tokens.to(device), self.lengths.to(device), self.features.to(device),
                          self.step_mask.to(device), self.pair_instr.to(device), self.labels.to(device),
-                         self.candidates.to(device), self.same_view.to(device), self.kinds)
+                         self.candidates.to(device), self.same_view.to(device), self.kinds,
+                         move(self.orientations), move(self.moves))
+
+    def with_tokens(self, tokens: Tensor, lengths: Tensor) -> PairBatch:
+        """The same paths read with other instructions (the language-free control)."""
+        return PairBatch(tokens, lengths, self.features, self.step_mask, self.pair_instr, self.labels,
+                         self.candidates, self.same_view, self.kinds, self.orientations, self.moves)
+
+    def model_inputs(self) -> tuple:
+        """The positional arguments of TwoTowerModel.forward."""
+        return (self.tokens, self.lengths, self.features, self.step_mask, self.pair_instr,
+                self.candidates, self.same_view, self.orientations, self.moves)
 
 
-def collate(groups: Sequence[Group], table: FeatureTable) -> PairBatch:
+def collate(groups: Sequence[Group], table: FeatureTable, geometry: PathGeometry | None = None) -> PairBatch:
     """Pad B groups into one PairBatch (built in numpy: per-element tensor writes would cost
-    thousands of small ops per batch)."""
+    thousands of small ops per batch). `geometry` gives the per-step orientation inputs of the
+    view convention; None leaves them out (the model then uses absolute view orientations)."""
     if not groups:
         raise ValueError("collate: empty batch")
     n = max(len(g.token_ids) for g in groups)
@@ -180,6 +224,15 @@ def collate(groups: Sequence[Group], table: FeatureTable) -> PairBatch:
                 same_view[b, c, s] = path[s] == positive[s]
     features = torch.from_numpy(table.gather(scans, paths, length))
     labels = torch.tensor([1.0 if k == POSITIVE else 0.0 for k in kinds])
+    orientations = moves = None
+    if geometry is not None:
+        orient = np.zeros((len(paths), length, 36, 4), dtype=np.float32)
+        move = np.zeros((len(paths), length, MOVE_DIM), dtype=np.float32)
+        for p, (b, path) in enumerate(zip(pair_instr, paths, strict=True)):
+            views, steps = geometry.inputs(scans[p], path, groups[b].start_heading(path))
+            orient[p, : len(path)] = views
+            move[p, : len(path)] = steps
+        orientations, moves = torch.from_numpy(orient), torch.from_numpy(move)
     return PairBatch(torch.from_numpy(tokens), torch.from_numpy(lengths), features, torch.from_numpy(step_mask),
                      torch.tensor(pair_instr, dtype=torch.int64), labels, torch.from_numpy(candidates),
-                     torch.from_numpy(same_view), kinds)
+                     torch.from_numpy(same_view), kinds, orientations, moves)

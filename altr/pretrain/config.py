@@ -32,6 +32,10 @@ from typing import Any
 TASKS = ("cma", "nvs")
 NEGATIVE_KINDS = ("ps", "pr", "rw")
 SCORE_KINDS = ("auto", "cma", "nvs")
+FEATURE_NORMS = ("per_dim", "global", "none")
+VIEW_FRAMES = ("arrival", "absolute")
+MOVE_INPUTS = ("next", "previous", "none")
+NVS_TARGETS = ("learned", "state")
 
 # Fields that do not change what is computed: they may differ when a run is resumed.
 NON_SEMANTIC = ("progress", "resume", "out_dir", "data_dir")
@@ -68,7 +72,15 @@ class PretrainConfig:
     attn_dim: int = 128
     cross_dim: int = 128
     nvs_ks: tuple[int, ...] = (1, 2)
-    feature_norm: bool = True  # standardise features per dimension (train-scan statistics)
+    # "per_dim": standardise each dimension (train-scan statistics; dense CNN features);
+    # "global": one scale for all dimensions (sparse features, e.g. "grounded"); "none".
+    feature_norm: str = "per_dim"
+    # The view convention (altr.data.orientation): views relative to the arrival heading or
+    # in the house frame (ablation); the per-step move input (next move, previous move, none).
+    view_frame: str = "arrival"
+    move_input: str = "next"
+    view_dropout: float = 0.0  # dropout on the image features (training only)
+    nvs_target: str = "learned"  # NVS latents: context-free pooling, or "state" (ablation)
     cosine: bool = False  # CMA on L2-normalised projections x learned temperature (not the paper)
     temperature: float = 5.0
     # Optimisation
@@ -84,6 +96,7 @@ class PretrainConfig:
     val_splits: tuple[str, ...] = ("val_seen", "val_unseen")
     val_n_pr: int = 3
     val_n_rw: int = 3
+    val_n_ps: int = 3  # PS validation negatives: diagnostics only, never in the headline AUC
     val_seed: int = 0
     val_max_instructions: int = 0  # 0 = all; else the first N instructions of each split
     eval_every: int = 0  # 0 = only at the end
@@ -98,6 +111,8 @@ class PretrainConfig:
     progress: bool = True
 
     def __post_init__(self) -> None:
+        if isinstance(self.feature_norm, bool):  # configs written before the three modes
+            self.feature_norm = "per_dim" if self.feature_norm else "none"
         for name in ("tasks", "negatives", "nvs_ks", "val_splits"):
             value = getattr(self, name)
             if isinstance(value, str):
@@ -117,6 +132,12 @@ class PretrainConfig:
             bad(f"optimizer must be 'sgd' or 'adam', got {self.optimizer!r}")
         if not self.temperature > 0:
             bad(f"temperature must be > 0, got {self.temperature}")
+        for name, allowed in (("feature_norm", FEATURE_NORMS), ("view_frame", VIEW_FRAMES),
+                              ("move_input", MOVE_INPUTS), ("nvs_target", NVS_TARGETS)):
+            if getattr(self, name) not in allowed:
+                bad(f"{name} must be one of {allowed}, got {getattr(self, name)!r}")
+        if not 0.0 <= self.view_dropout < 1.0:
+            bad(f"view_dropout must be in [0, 1), got {self.view_dropout}")
         if self.score not in SCORE_KINDS:
             bad(f"score must be one of {SCORE_KINDS}, got {self.score!r}")
         if self.score == "nvs" and "nvs" not in self.tasks:
@@ -140,7 +161,7 @@ class PretrainConfig:
             value = getattr(self, name)
             if not value >= 0.0:  # also rejects NaN
                 bad(f"{name} must be >= 0, got {value}")
-        for name in ("n_ps", "n_rw", "n_pr", "val_n_pr", "val_n_rw", "lr_decay_every", "eval_every",
+        for name in ("n_ps", "n_rw", "n_pr", "val_n_pr", "val_n_rw", "val_n_ps", "lr_decay_every", "eval_every",
                      "max_train_instructions", "val_max_instructions"):
             if getattr(self, name) < 0:
                 bad(f"{name} must be >= 0, got {getattr(self, name)}")
@@ -208,9 +229,25 @@ PRESETS: dict[str, dict[str, Any]] = {
     "default": dict(text_hidden=64, text_out=128, visual_hidden=128, attn_dim=64, cross_dim=64,
                     batch_instructions=16, steps=1000, optimizer="adam", lr=3e-3, cosine=True,
                     balance_classes=True, checkpoint_every=250, log_every=25),
+    # The real R2R data on this project's 2-core CPU: the default towers and recipe on the
+    # word-grounded object features (one global scale), with dropout 0.3 on them (measured:
+    # unseen-house AUC is limited by overfitting to the 61 training houses). 4,400 steps of
+    # 16 instructions = 5 epochs of the 14,039 train instructions, about 30 minutes on one core.
+    "real": dict(text_hidden=64, text_out=128, visual_hidden=128, attn_dim=64, cross_dim=64,
+                 batch_instructions=16, steps=4400, optimizer="adam", lr=3e-3, cosine=True,
+                 balance_classes=True, checkpoint_every=500, log_every=25, feature_source="grounded",
+                 feature_norm="global", view_dropout=0.3),
+    # The same recipe for half an epoch (440 steps, about 4 minutes on an idle core): the
+    # scale at which the tables' orderings are judged over 3 seeds on this machine (Tables 1
+    # and 3 are 9 runs per seed).
+    "real_quick": dict(text_hidden=64, text_out=128, visual_hidden=128, attn_dim=64, cross_dim=64,
+                       batch_instructions=16, steps=440, optimizer="adam", lr=3e-3, cosine=True,
+                       balance_classes=True, checkpoint_every=220, log_every=20, feature_source="grounded",
+                       feature_norm="global", view_dropout=0.3),
     # The paper's sizes and optimiser (Sec. 6.1); batch size and step count are our choice.
+    # The paper used ResNet-152 features; without images we give it the grounded objects.
     "paper": dict(batch_instructions=32, steps=1_500_000, optimizer="sgd", lr=1e-2, checkpoint_every=5000,
-                  log_every=100),
+                  log_every=100, feature_source="grounded", feature_norm="global"),
 }
 
 

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from altr.data.orientation import PathGeometry
 from altr.pretrain.batches import POSITIVE, FeatureTable, Group, collate
 from altr.pretrain.checkpoint import Pretrained, load_pretrained
 from altr.pretrain.metrics import roc_auc
@@ -36,6 +37,11 @@ def _table(pre: Pretrained, data, scans) -> FeatureTable:
     return FeatureTable(store, data.world, sorted(set(scans)), cfg.prefetch_mb)
 
 
+def _geometry(pre: Pretrained, data) -> PathGeometry:
+    """The view convention the run was trained with."""
+    return PathGeometry(data.world, pre.config.view_frame, pre.config.move_input)
+
+
 def evaluate_checkpoint(
     path, data_dir, split: str, *, seed: int = 0, max_instructions: int = 0,
     negatives: tuple[str, ...] = ("pr", "rw"), score: str | None = None, device: torch.device | str = "cpu",
@@ -58,7 +64,8 @@ def evaluate_checkpoint(
                                max_tokens=cfg.max_tokens, threads=cfg.mine_threads)
     table = _table(pre, data, {g.scan for g in groups})
     with torch_threads(cfg.threads):
-        scores, labels, _ = score_groups(pre.model, groups, table, score or pre.score_kind, device)
+        scores, labels, _ = score_groups(pre.model, groups, table, score or pre.score_kind, device,
+                                         _geometry(pre, data))
     return roc_auc(scores, labels)
 
 
@@ -79,7 +86,8 @@ def score_pairs(
         return np.zeros(0)
     table = _table(pre, data, {g.scan for g in groups})
     with torch_threads(pre.config.threads):
-        scores, _, _ = score_groups(pre.model, groups, table, score or pre.score_kind, device)
+        scores, _, _ = score_groups(pre.model, groups, table, score or pre.score_kind, device,
+                                    _geometry(pre, data))
     return scores.astype(np.float64)
 
 
@@ -98,10 +106,11 @@ def alignment_matrix(model_or_checkpoint, data_dir, split: str, index: int, *, d
     ins = instructions[index]
     vocab = Vocab(pre.vocab_tokens)
     ids = vocab.encode(ins.text, max_len=pre.config.max_tokens)
-    group = Group(key=ins.instr_id, scan=ins.scan, token_ids=tuple(ids), paths=(tuple(ins.path),), kinds=(POSITIVE,))
-    batch = collate([group], _table(pre, data, [ins.scan])).to(device)
+    group = Group(key=ins.instr_id, scan=ins.scan, token_ids=tuple(ids), paths=(tuple(ins.path),), kinds=(POSITIVE,),
+                  heading=ins.heading)
+    batch = collate([group], _table(pre, data, [ins.scan]), _geometry(pre, data)).to(device)
     model = pre.model.eval()
-    visual, _, _ = model.visual(batch.features, batch.step_mask)
+    visual, _, _ = model.visual(batch.features, batch.step_mask, batch.orientations, batch.moves)
     text, token_mask = model.language(batch.tokens, batch.lengths)
     A = model.alignment(text, token_mask, visual, batch.pair_instr)[0]
     return A.double().cpu().numpy(), [vocab.tokens[i] for i in ids], list(ins.path)

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
+from dataclasses import dataclass, field
 
 import numpy as np
 import torch
@@ -52,32 +53,69 @@ def validation_groups(
     return mine_groups(data.world, instructions, ids, counts, min_distance=min_distance, seed=seed, threads=threads)
 
 
+@dataclass
+class ScoredPairs:
+    """Every pair of some groups, in group order (a group's pairs are contiguous)."""
+
+    scores: np.ndarray  # (P,) float
+    labels: np.ndarray  # (P,) 1 = positive
+    kinds: list[str]  # (P,) "pos" / "ps" / "pr" / "rw"
+    group_sizes: list[int]  # pairs per group
+    interaction_shares: list[float] = field(default_factory=list)  # of each positive's A (CMA only)
+
+
 @torch.no_grad()
-def score_groups(
+def score_group_pairs(
     model: TwoTowerModel, groups: Sequence[Group], table: FeatureTable, kind: str,
-    device: torch.device | str, batch_groups: int = EVAL_GROUPS_PER_BATCH,
-) -> tuple[np.ndarray, np.ndarray, list[str]]:
-    """Scores, labels and kinds of every pair of `groups`, in group order. kind "cma": the
-    CMA pair logit (scale * Eq. 9 + bias); "nvs": the NVS-derived path score."""
+    device: torch.device | str, geometry=None, *, batch_groups: int = EVAL_GROUPS_PER_BATCH,
+    interaction: bool = False,
+) -> ScoredPairs:
+    """Score every pair of `groups`. kind "cma": the CMA pair logit (scale * Eq. 9 + bias);
+    "nvs": the NVS-derived path score. `geometry` (altr.data.orientation.PathGeometry) gives
+    the orientation inputs of the model's view convention. `interaction`: also the
+    interaction share of A (altr.pretrain.diagnostics) of every positive pair (CMA only)."""
+    from altr.pretrain.diagnostics import interaction_share
+
     if kind not in ("cma", "nvs"):
         raise ValueError(f"score kind must be 'cma' or 'nvs', got {kind!r}")
     was_training = model.training
     model.eval()
-    scores, labels, kinds = [], [], []
+    scores, labels, kinds, shares = [], [], [], []
     try:
         for start in range(0, len(groups), batch_groups):
-            batch = collate(groups[start : start + batch_groups], table).to(device)
-            out = model(batch.tokens, batch.lengths, batch.features, batch.step_mask, batch.pair_instr,
-                        batch.candidates, batch.same_view, cma=kind == "cma", nvs=kind == "nvs")
+            batch = collate(groups[start : start + batch_groups], table, geometry).to(device)
+            out = model(*batch.model_inputs(), cma=kind == "cma", nvs=kind == "nvs")
             s = out["cma_logits"] if kind == "cma" else out["nvs_path_scores"]
             scores.append(s.float().cpu().numpy())
             labels.append(batch.labels.cpu().numpy())
             kinds.extend(batch.kinds)
+            if interaction and kind == "cma":
+                A = out["alignment"].double().cpu().numpy()
+                n_tokens, n_steps = batch.lengths.cpu().numpy(), batch.step_mask.sum(1).cpu().numpy()
+                for p in torch.nonzero(batch.labels == 1).flatten().tolist():
+                    b = int(batch.pair_instr[p])
+                    cell = A[p, : n_tokens[b], : n_steps[p]]
+                    if min(cell.shape) >= 2:
+                        shares.append(interaction_share(cell))
     finally:
         model.train(was_training)
-    return np.concatenate(scores), np.concatenate(labels), kinds
+    return ScoredPairs(np.concatenate(scores), np.concatenate(labels), kinds, [len(g.paths) for g in groups],
+                       shares)
 
 
-def auc_of_groups(model, groups, table, kind, device) -> float:
-    scores, labels, _ = score_groups(model, groups, table, kind, device)
-    return roc_auc(scores, labels)
+def score_groups(
+    model: TwoTowerModel, groups: Sequence[Group], table: FeatureTable, kind: str,
+    device: torch.device | str, geometry=None, batch_groups: int = EVAL_GROUPS_PER_BATCH,
+) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """Scores, labels and kinds of every pair of `groups`, in group order."""
+    scored = score_group_pairs(model, groups, table, kind, device, geometry, batch_groups=batch_groups)
+    return scored.scores, scored.labels, scored.kinds
+
+
+def auc_of_groups(model, groups, table, kind, device, geometry=None) -> float:
+    """The headline AUC: positives against their PR and RW negatives (PS ones, which the
+    validation groups may hold for the diagnostics, are left out)."""
+    from altr.pretrain.diagnostics import HEADLINE_KINDS, pooled_auc
+
+    scores, labels, kinds = score_groups(model, groups, table, kind, device, geometry)
+    return pooled_auc(scores, labels, kinds, HEADLINE_KINDS)

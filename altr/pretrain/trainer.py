@@ -8,8 +8,9 @@ instructions (the last incomplete batch of an epoch is dropped); under DDP rank 
 instructions r, r + world, ... of that global batch, so ranks see disjoint shards and the
 global batch is the same whatever the number of ranks. Every rank mines the same negatives
 (same seed), the only randomness there is; model initialisation is seeded by cfg.seed on
-every rank (DDP also broadcasts rank 0's weights), and training itself draws no random
-numbers.
+every rank (DDP also broadcasts rank 0's weights). The only random numbers training draws
+are the view-dropout masks, from torch's global generator seeded before every step with
+(seed, step, rank): a resumed run draws the same masks without saving generator state.
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ from altr.models import (
     info_nce,
     save_encoders,
 )
+from altr.data.orientation import MOVE_DIM, PathGeometry
 from altr.pretrain.batches import FeatureTable, collate, mine_groups
 from altr.pretrain.checkpoint import (
     CHECKPOINT_NAME,
@@ -46,6 +48,7 @@ from altr.pretrain.checkpoint import (
     save_checkpoint,
 )
 from altr.pretrain.config import PretrainConfig
+from altr.pretrain.diagnostics import constant_predictor_floor, format_report, validation_report
 from altr.pretrain.scoring import auc_of_groups, encode_instructions, validation_groups
 
 ENCODERS_DIR = "encoders"
@@ -69,13 +72,14 @@ class TrainResult:
     git_revision: str
     evals: list[dict[str, Any]] = field(default_factory=list)
     rank_digests: list[str] = field(default_factory=list)  # weights_digest of each rank at the end
+    diagnostics: dict[str, Any] = field(default_factory=dict)  # altr.pretrain.diagnostics per split
 
     def to_json(self) -> dict[str, Any]:
         return {
             "out_dir": str(self.out_dir), "checkpoint": str(self.checkpoint), "encoders_dir": str(self.encoders_dir),
             "val_auc": self.val_auc, "wall_s": self.wall_s, "score_kind": self.score_kind,
             "git_revision": self.git_revision, "config": self.config.to_dict(), "history": self.history,
-            "evals": self.evals, "rank_digests": self.rank_digests,
+            "evals": self.evals, "rank_digests": self.rank_digests, "diagnostics": self.diagnostics,
         }
 
 
@@ -84,9 +88,30 @@ def model_config(cfg: PretrainConfig, vocab_size: int, feature_dim: int) -> TwoT
         language=LanguageEncoderConfig(vocab_size=vocab_size, embed_dim=cfg.embed_dim, hidden=cfg.text_hidden,
                                        layers=cfg.text_layers, out_dim=cfg.text_out),
         visual=VisualEncoderConfig(feature_dim=feature_dim, hidden=cfg.visual_hidden, layers=cfg.visual_layers,
-                                   attn_dim=cfg.attn_dim),
+                                   attn_dim=cfg.attn_dim, move_dim=0 if cfg.move_input == "none" else MOVE_DIM,
+                                   view_dropout=cfg.view_dropout),
         cross_dim=cfg.cross_dim, nvs_ks=cfg.nvs_ks, cosine=cfg.cosine, temperature=cfg.temperature,
+        nvs_target=cfg.nvs_target,
     )
+
+
+def feature_normalisation(table: FeatureTable, world, scans, mode: str) -> tuple[np.ndarray, np.ndarray] | None:
+    """(mean, std) for VisualEncoder.set_feature_normalisation from the train scans' views:
+    "per_dim" standardises each dimension; "global" divides every dimension by one scale,
+    the root mean square of all entries (zero stays zero: an absent object is not shifted
+    into a value, and a rare category is not blown up to tens of units); "none" = None."""
+    if mode == "none":
+        return None
+    mean, std = table.statistics(world, scans)
+    if mode == "per_dim":
+        return mean, std
+    rms = float(np.sqrt(np.mean(std**2 + mean**2)))
+    return np.zeros_like(mean), np.full_like(std, rms if rms > 0 else 1.0)
+
+
+def dropout_seed(cfg: PretrainConfig, step: int, rank: int) -> int:
+    """Seed of torch's generator before step `step` (0-based) on `rank`."""
+    return (cfg.seed * 1_000_003 + step) * 1_009 + rank
 
 
 def batch_losses(out: dict[str, torch.Tensor], labels: torch.Tensor, cfg: PretrainConfig) -> dict[str, torch.Tensor]:
@@ -187,8 +212,11 @@ def _train(cfg: PretrainConfig, ctx: _Distributed, stop_at_step: int | None) -> 
     vectors = None if saved else data.word_vectors(vocab, dim=cfg.embed_dim)[0]
     model = TwoTowerModel(mcfg, view_orientations(), generator=torch.Generator().manual_seed(cfg.seed),
                           word_vectors=vectors)
-    if cfg.feature_norm and not saved:
-        model.visual.set_feature_normalisation(*table.statistics(data.world, sorted({i.scan for i in train_instr})))
+    norm = None if saved else feature_normalisation(table, data.world, sorted({i.scan for i in train_instr}),
+                                                    cfg.feature_norm)
+    if norm is not None:
+        model.visual.set_feature_normalisation(*norm)
+    geometry = PathGeometry(data.world, cfg.view_frame, cfg.move_input)
     model.to(ctx.device)
     params = [p for p in model.parameters() if p.requires_grad]
     if cfg.optimizer == "sgd":
@@ -214,7 +242,7 @@ def _train(cfg: PretrainConfig, ctx: _Distributed, stop_at_step: int | None) -> 
             val_groups[split] = validation_groups(
                 data, split, vocab, n_pr=cfg.val_n_pr, n_rw=cfg.val_n_rw, min_distance=cfg.min_distance,
                 seed=cfg.val_seed, max_instructions=cfg.val_max_instructions, max_tokens=cfg.max_tokens,
-                threads=cfg.mine_threads)
+                threads=cfg.mine_threads, n_ps=cfg.val_n_ps)
 
     def state(finished: bool, val_auc: dict[str, float]) -> dict[str, Any]:
         return {"config": cfg.to_dict(), "model_config": mcfg.to_dict(), "vocab": list(vocab.tokens),
@@ -225,13 +253,14 @@ def _train(cfg: PretrainConfig, ctx: _Distributed, stop_at_step: int | None) -> 
                 "finished": finished, "val_auc": val_auc, "score_kind": cfg.score_kind()}
 
     def validate() -> dict[str, float]:
-        return {split: auc_of_groups(model, groups, table, cfg.score_kind(), ctx.device)
+        return {split: auc_of_groups(model, groups, table, cfg.score_kind(), ctx.device, geometry)
                 for split, groups in val_groups.items()}
 
     counts = cfg.negative_counts()
     per_batch = cfg.batch_instructions
     bar = tqdm(total=cfg.steps, initial=step, disable=not (cfg.progress and ctx.is_main), desc="pretrain", unit="step")
     window: dict[str, float] = {}
+    groups: list = []
     model.train()
     while step < cfg.steps:
         t_mine = time.perf_counter()
@@ -243,10 +272,10 @@ def _train(cfg: PretrainConfig, ctx: _Distributed, stop_at_step: int | None) -> 
         while next_batch < n_batches and step < cfg.steps:
             t0 = time.perf_counter()
             chosen = order[next_batch * per_batch : (next_batch + 1) * per_batch][ctx.rank :: ctx.world]
-            batch = collate([groups[i] for i in chosen], table).to(ctx.device)
+            batch = collate([groups[i] for i in chosen], table, geometry).to(ctx.device)
             t1 = time.perf_counter()
-            out = trained(batch.tokens, batch.lengths, batch.features, batch.step_mask, batch.pair_instr,
-                          batch.candidates, batch.same_view, cma="cma" in cfg.tasks, nvs="nvs" in cfg.tasks)
+            torch.manual_seed(dropout_seed(cfg, step, ctx.rank))
+            out = trained(*batch.model_inputs(), cma="cma" in cfg.tasks, nvs="nvs" in cfg.tasks)
             losses = batch_losses(out, batch.labels, cfg)
             optimizer.zero_grad(set_to_none=True)
             losses["loss"].backward()
@@ -290,18 +319,49 @@ def _train(cfg: PretrainConfig, ctx: _Distributed, stop_at_step: int | None) -> 
             raise RuntimeError(f"ranks ended with different weights: {digests}")
     val_auc: dict[str, float] = {}
     if ctx.is_main:
-        val_auc = validate()
-        final = {**state(True, val_auc), "rank_digests": digests}
+        diagnostics = {split: validation_report(model, groups_, table, cfg.score_kind(), ctx.device, geometry,
+                                                seed=cfg.val_seed)
+                       for split, groups_ in val_groups.items()}
+        val_auc = {split: report["auc"] for split, report in diagnostics.items()}
+        diagnostics["training"] = training_diagnostics(cfg, history, groups)
+        if cfg.progress:
+            for split, report in diagnostics.items():
+                if split != "training":
+                    print(format_report(split, report))
+            print(format_training(diagnostics["training"]))
+        final = {**state(True, val_auc), "rank_digests": digests, "diagnostics": diagnostics}
         save_checkpoint(out_dir / CHECKPOINT_NAME, final)
         save_encoders(model.language, model.visual, list(vocab.tokens), out_dir / ENCODERS_DIR,
                       feature_source=cfg.feature_source, git_revision=final["git_revision"], seed=cfg.seed,
-                      pretrain_config=cfg.to_dict(), val_auc=val_auc)
+                      pretrain_config=cfg.to_dict(), val_auc=val_auc, view_frame=cfg.view_frame,
+                      move_input=cfg.move_input)
         result = _result(cfg, out_dir, final)
         (out_dir / RESULT_NAME).write_text(json.dumps(result.to_json(), indent=1))
     ctx.barrier()
     if not ctx.is_main:
         return _result(cfg, out_dir, read_checkpoint(out_dir / CHECKPOINT_NAME))
     return result
+
+
+def training_diagnostics(cfg: PretrainConfig, history: list[dict[str, Any]], groups) -> dict[str, float]:
+    """The final CMA loss (mean of the last tenth of the logged windows) beside the loss of
+    the best constant predictor for the pair counts of the last epoch's negatives."""
+    out: dict[str, float] = {}
+    if "cma" in cfg.tasks and groups:
+        pos_weight = float(sum(cfg.negative_counts().values())) if cfg.balance_classes else 1.0
+        negatives = sum(len(g.paths) - 1 for g in groups)
+        out["loss_floor_cma"] = constant_predictor_floor(len(groups), negatives, pos_weight)
+        tail = [h["loss_cma"] for h in history if "loss_cma" in h][-max(1, len(history) // 10):]
+        if tail:
+            out["final_loss_cma"] = float(np.mean(tail))
+    return out
+
+
+def format_training(diag: dict[str, float]) -> str:
+    if "final_loss_cma" not in diag:
+        return "training: no CMA loss"
+    return (f"training: final CMA loss {diag['final_loss_cma']:.4f} against the constant-predictor floor "
+            f"{diag['loss_floor_cma']:.4f}")
 
 
 def weights_digest(model: torch.nn.Module) -> str:
@@ -330,4 +390,5 @@ def _result(cfg: PretrainConfig, out_dir: Path, state: dict[str, Any]) -> TrainR
     return TrainResult(out_dir=out_dir, checkpoint=out_dir / CHECKPOINT_NAME, encoders_dir=out_dir / ENCODERS_DIR,
                        history=list(state["history"]), val_auc=dict(state["val_auc"]), wall_s=float(state["wall_s"]),
                        config=cfg, score_kind=state["score_kind"], git_revision=state["git_revision"],
-                       evals=list(state["evals"]), rank_digests=list(state.get("rank_digests", [])))
+                       evals=list(state["evals"]), rank_digests=list(state.get("rank_digests", [])),
+                       diagnostics=dict(state.get("diagnostics", {})))

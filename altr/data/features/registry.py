@@ -87,3 +87,12 @@ def _hdf5(dd: DataDir, path: Path | None, progress: bool = False) -> FeatureStor
     from altr.data.features.hdf5 import convert_hdf5
 
     return _converted("hdf5", path, progress, convert_hdf5)
+
+
+@register_feature_source("grounded")
+def _grounded(dd: DataDir, path: Path | None, progress: bool = False, **options: Any) -> FeatureStore:
+    from altr.data.features.grounded import open_grounded_features
+
+    if path is not None:
+        raise ValueError("the 'grounded' source is built from the data directory; it takes no path")
+    return open_grounded_features(dd, progress=progress, **options)
