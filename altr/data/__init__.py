@@ -5,12 +5,14 @@ the command line (generate / check / features).
 """
 
 from altr.data.dataset import DataDir, embedded_data_dir
+from altr.data.features.table import FeatureTable
 from altr.data.orientation import view_orientations
 from altr.data.records import Instruction, PathRecord, RecordError
 from altr.data.vocab import Vocab, tokenize
 
 __all__ = [
     "DataDir",
+    "FeatureTable",
     "Instruction",
     "PathRecord",
     "RecordError",

@@ -1,7 +1,7 @@
-"""Training checkpoints: one file holding the model, optimiser and scheduler states, the
-position in the data stream (step, epoch, next batch), the history so far, the resolved
-config, the git revision and the seed. Written atomically (temporary file + rename), so a run
-killed while saving leaves the previous checkpoint intact.
+"""Pre-training checkpoints: one file (written by `altr.training`) holding the model,
+optimiser and scheduler states, the position in the data stream (step, epoch, next batch),
+the history so far, the resolved config, the git revision (`git_revision` "<sha>[+dirty]",
+`git` {"revision", "dirty"}) and the seed; and loading a trained model back for scoring.
 
 No RNG state needs saving: nothing in training draws random numbers after the model is built
 (no dropout), and the data order and negatives of an epoch are pure functions of
@@ -10,8 +10,6 @@ No RNG state needs saving: nothing in training draws random numbers after the mo
 
 from __future__ import annotations
 
-import os
-import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -19,49 +17,28 @@ from typing import Any
 import torch
 
 from altr.models import TwoTowerConfig, TwoTowerModel
-from altr.paths import REPO_ROOT
 from altr.pretrain.config import NON_SEMANTIC, PretrainConfig
+from altr.training import checkpoint as _files
+from altr.training.checkpoint import CHECKPOINT_NAME
 
 CHECKPOINT_FORMAT = "altr-pretrain/1"
-CHECKPOINT_NAME = "checkpoint.pt"
 
-
-def git_revision() -> str:
-    """`git rev-parse HEAD` of the checkout altr runs from, or "unknown"."""
-    try:
-        out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=REPO_ROOT, capture_output=True, text=True, timeout=10)
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-    return out.stdout.strip() if out.returncode == 0 and out.stdout.strip() else "unknown"
+__all__ = ["CHECKPOINT_FORMAT", "CHECKPOINT_NAME", "Pretrained", "config_differences", "load_pretrained",
+           "read_checkpoint", "save_checkpoint"]
 
 
 def save_checkpoint(path: Path, state: dict[str, Any]) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
-    torch.save({"format": CHECKPOINT_FORMAT, **state}, tmp)
-    os.replace(tmp, path)
+    _files.save_checkpoint(path, state, CHECKPOINT_FORMAT)
 
 
 def read_checkpoint(path: str | Path) -> dict[str, Any]:
-    path = Path(path)
-    if path.is_dir():
-        path = path / CHECKPOINT_NAME
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: checkpoint not found")
-    try:
-        state = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as err:  # torch raises several types for a truncated or foreign file
-        raise ValueError(f"{path}: not a readable checkpoint ({type(err).__name__}: {err})") from None
-    if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
-        raise ValueError(f"{path}: not an altr pre-training checkpoint (format {CHECKPOINT_FORMAT})")
-    return state
+    """The state of a pre-training checkpoint (file or run directory)."""
+    return _files.read_checkpoint(path, CHECKPOINT_FORMAT, "altr pre-training")
 
 
 def config_differences(saved: dict[str, Any], current: PretrainConfig) -> list[str]:
     """Semantic config fields whose values differ between a checkpoint and `current`."""
-    now = current.to_dict()
-    keys = (set(saved) | set(now)) - set(NON_SEMANTIC)
-    return sorted(k for k in keys if saved.get(k) != now.get(k))
+    return _files.config_differences(saved, current.to_dict(), NON_SEMANTIC)
 
 
 @dataclass

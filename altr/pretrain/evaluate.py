@@ -9,10 +9,12 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from altr.pretrain.batches import POSITIVE, FeatureTable, Group, collate
+from altr.data.features.table import FeatureTable
+from altr.pretrain.batches import POSITIVE, Group, collate
 from altr.pretrain.checkpoint import Pretrained, load_pretrained
 from altr.pretrain.metrics import roc_auc
-from altr.pretrain.scoring import score_groups, torch_threads, validation_groups
+from altr.pretrain.scoring import score_groups, validation_groups
+from altr.training import torch_threads
 
 
 def _pretrained(model_or_checkpoint, device) -> Pretrained:

@@ -4,29 +4,18 @@ mined once with a fixed seed, metric ROC AUC over all pairs of the split."""
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Sequence
 
 import numpy as np
 import torch
 
+from altr.data.features.table import FeatureTable
 from altr.models import TwoTowerModel
-from altr.pretrain.batches import FeatureTable, Group, collate, mine_groups
+from altr.pretrain.batches import Group, collate, mine_groups
 from altr.pretrain.metrics import roc_auc
+from altr.training.threads import torch_threads  # noqa: F401  (re-exported for evaluate.py)
 
 EVAL_GROUPS_PER_BATCH = 32
-
-
-@contextmanager
-def torch_threads(n: int) -> Iterator[None]:
-    """Run a block with `n` torch threads (restored after): the same thread count as
-    training gives the same numbers, and avoids oversubscribing a shared machine."""
-    before = torch.get_num_threads()
-    torch.set_num_threads(n)
-    try:
-        yield
-    finally:
-        torch.set_num_threads(before)
 
 
 def encode_instructions(vocab, instructions: Sequence, max_tokens: int) -> list[list[int]]:

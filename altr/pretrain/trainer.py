@@ -1,5 +1,8 @@
 """The one trainer for every auxiliary-task variant (CMA, NVS, both; any negative kinds),
-single-process or under `torchrun` (DistributedDataParallel: gloo on CPU, nccl on GPU).
+single-process or under `torchrun` (DistributedDataParallel: gloo on CPU, nccl on GPU): a
+`TrainingTask` of the shared runtime `altr.training`, which owns the loop, checkpoints,
+resume, logging and provenance. What is pre-training's own is here: the model and optimiser,
+the data stream, one step's losses and the validation AUC.
 
 Data stream: epoch e mines fresh negatives for every train instruction with seed
 `cfg.seed + e` and visits the instructions in the order of a permutation drawn from
@@ -14,18 +17,15 @@ numbers.
 
 from __future__ import annotations
 
-import hashlib
 import json
-import os
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
-import torch.distributed as dist
-from tqdm import tqdm
 
 from altr.models import (
     LanguageEncoderConfig,
@@ -37,23 +37,25 @@ from altr.models import (
     info_nce,
     save_encoders,
 )
-from altr.pretrain.batches import FeatureTable, collate, mine_groups
-from altr.pretrain.checkpoint import (
-    CHECKPOINT_NAME,
-    config_differences,
-    git_revision,
-    read_checkpoint,
-    save_checkpoint,
-)
-from altr.pretrain.config import PretrainConfig
+from altr.pretrain.batches import PairBatch, collate, mine_groups
+from altr.pretrain.checkpoint import CHECKPOINT_FORMAT, CHECKPOINT_NAME
+from altr.pretrain.config import NON_SEMANTIC, PretrainConfig
 from altr.pretrain.scoring import auc_of_groups, encode_instructions, validation_groups
+from altr.training import (
+    Distributed,
+    LoopSpec,
+    TrainingStopped,
+    TrainingTask,
+    run_loop,
+    torch_threads,
+    weights_digest,
+)
 
 ENCODERS_DIR = "encoders"
 RESULT_NAME = "result.json"
 
-
-class TrainingStopped(RuntimeError):
-    """Raised by `train(..., stop_at_step=k)` after step k: a simulated interruption."""
+__all__ = ["TrainResult", "TrainingStopped", "batch_losses", "model_config", "pair_losses", "train",
+           "weights_digest"]
 
 
 @dataclass
@@ -102,228 +104,162 @@ def batch_losses(out: dict[str, torch.Tensor], labels: torch.Tensor, cfg: Pretra
     return losses
 
 
-class _Distributed:
-    """Rank, world size and device; joins the torchrun process group when WORLD_SIZE > 1."""
+def pair_losses(trained: torch.nn.Module, batch: PairBatch, cfg: PretrainConfig) -> dict[str, torch.Tensor]:
+    """One batch through the (possibly DDP-wrapped) model to its losses: the per-step body of
+    pre-training, kept in one place so that changes to the forward call stay local."""
+    out = trained(batch.tokens, batch.lengths, batch.features, batch.step_mask, batch.pair_instr,
+                  batch.candidates, batch.same_view, cma="cma" in cfg.tasks, nvs="nvs" in cfg.tasks)
+    return batch_losses(out, batch.labels, cfg)
 
-    def __init__(self, cfg: PretrainConfig):
-        self.owned = False
-        if dist.is_available() and dist.is_initialized():
-            self.rank, self.world = dist.get_rank(), dist.get_world_size()
-        elif int(os.environ.get("WORLD_SIZE", "1")) > 1:
-            dist.init_process_group("nccl" if cfg.device.startswith("cuda") else "gloo")
-            self.owned = True
-            self.rank, self.world = dist.get_rank(), dist.get_world_size()
+
+class PretrainTask(TrainingTask):
+    """Pre-training's hooks for `altr.training.run_loop`."""
+
+    def __init__(self, cfg: PretrainConfig, dist: Distributed):
+        self.cfg = cfg
+        self.dist = dist
+
+    def build(self, saved: Mapping[str, Any] | None) -> None:
+        from altr.data import DataDir, FeatureTable, Vocab, view_orientations
+
+        cfg, device = self.cfg, self.dist.device
+        data = DataDir(cfg.data_dir)
+        vocab = Vocab(saved["vocab"]) if saved else data.vocab()
+        train_instr = data.instructions("train")
+        if cfg.max_train_instructions:
+            train_instr = train_instr[: cfg.max_train_instructions]
+        if len(train_instr) < cfg.batch_instructions:
+            raise ValueError(f"{data}: {len(train_instr)} train instructions, fewer than one batch of {cfg.batch_instructions}")
+        train_ids = encode_instructions(vocab, train_instr, cfg.max_tokens)
+        store = data.features(cfg.feature_source, cfg.feature_path or None)
+        scans = {ins.scan for ins in train_instr} | {s for split in cfg.val_splits for s in data.scans(split)}
+        table = FeatureTable(store, data.world, sorted(scans), cfg.prefetch_mb)
+
+        mcfg = model_config(cfg, len(vocab), table.dim)
+        vectors = None if saved else data.word_vectors(vocab, dim=cfg.embed_dim)[0]
+        model = TwoTowerModel(mcfg, view_orientations(), generator=torch.Generator().manual_seed(cfg.seed),
+                              word_vectors=vectors)
+        if cfg.feature_norm and not saved:
+            model.visual.set_feature_normalisation(*table.statistics(data.world, sorted({i.scan for i in train_instr})))
+        model.to(device)
+        params = [p for p in model.parameters() if p.requires_grad]
+        if cfg.optimizer == "sgd":
+            optimizer: torch.optim.Optimizer = torch.optim.SGD(params, lr=cfg.lr, momentum=cfg.momentum)
         else:
-            self.rank, self.world = 0, 1
-        device = cfg.device
-        if self.world > 1 and device == "cuda":
-            device = f"cuda:{int(os.environ.get('LOCAL_RANK', '0'))}"
-        self.device = torch.device(device)
-        if cfg.batch_instructions % self.world:
-            raise ValueError(f"batch_instructions {cfg.batch_instructions} is not divisible by the {self.world} ranks")
+            optimizer = torch.optim.Adam(params, lr=cfg.lr)
+        scheduler = torch.optim.lr_scheduler.StepLR(optimizer, step_size=cfg.decay_every(), gamma=cfg.lr_decay)
+        self.epoch, self.next_batch = 0, 0
+        if saved:
+            model.load_state_dict(saved["model"])
+            optimizer.load_state_dict(saved["optimizer"])
+            scheduler.load_state_dict(saved["scheduler"])
+            self.epoch, self.next_batch = saved["epoch"], saved["next_batch"]
+        self.trained = self.dist.wrap(model, find_unused_parameters=set(cfg.tasks) != {"cma", "nvs"})
+        self.val_groups = {}
+        if self.dist.is_main:
+            for split in cfg.val_splits:
+                self.val_groups[split] = validation_groups(
+                    data, split, vocab, n_pr=cfg.val_n_pr, n_rw=cfg.val_n_rw, min_distance=cfg.min_distance,
+                    seed=cfg.val_seed, max_instructions=cfg.val_max_instructions, max_tokens=cfg.max_tokens,
+                    threads=cfg.mine_threads)
+        self.data, self.vocab, self.table, self.mcfg = data, vocab, table, mcfg
+        self.train_instr, self.train_ids = train_instr, train_ids
+        self.model, self.optimizer, self.scheduler = model, optimizer, scheduler
+        self.groups: list | None = None  # the mined groups of self.epoch, and their order
+        self.order = np.zeros(0, dtype=np.int64)
+        self.step_epoch = self.epoch  # epoch of the last step run (for its log entry)
+        model.train()
 
-    @property
-    def is_main(self) -> bool:
-        return self.rank == 0
+    def state_dict(self) -> dict[str, Any]:
+        return {"model_config": self.mcfg.to_dict(), "vocab": list(self.vocab.tokens), "epoch": self.epoch,
+                "next_batch": self.next_batch, "model": self.model.state_dict(),
+                "optimizer": self.optimizer.state_dict(), "scheduler": self.scheduler.state_dict(),
+                "score_kind": self.cfg.score_kind()}
 
-    def mean(self, values: list[float]) -> list[float]:
-        if self.world == 1:
-            return values
-        t = torch.tensor(values, dtype=torch.float64)
-        dist.all_reduce(t)
-        return (t / self.world).tolist()
+    def train_step(self) -> dict[str, float]:
+        cfg, per_batch = self.cfg, self.cfg.batch_instructions
+        mining_s = 0.0
+        if self.groups is None:
+            # Epoch e: fresh negatives mined with seed + e, visited in a PCG64(seed, e) order.
+            t_mine = time.perf_counter()
+            self.groups = mine_groups(self.data.world, self.train_instr, self.train_ids, cfg.negative_counts(),
+                                      min_distance=cfg.min_distance, seed=cfg.seed + self.epoch,
+                                      threads=cfg.mine_threads)
+            self.order = np.random.Generator(np.random.PCG64([cfg.seed, self.epoch])).permutation(len(self.groups))
+            mining_s = time.perf_counter() - t_mine
+        t0 = time.perf_counter()
+        chosen = self.dist.shard(self.order[self.next_batch * per_batch : (self.next_batch + 1) * per_batch])
+        batch = collate([self.groups[i] for i in chosen], self.table).to(self.dist.device)
+        t1 = time.perf_counter()
+        losses = pair_losses(self.trained, batch, cfg)
+        self.optimizer.zero_grad(set_to_none=True)
+        losses["loss"].backward()
+        if cfg.grad_clip > 0:
+            torch.nn.utils.clip_grad_norm_(self.model.parameters(), cfg.grad_clip)
+        self.optimizer.step()
+        self.scheduler.step()
+        t2 = time.perf_counter()
+        self.step_epoch = self.epoch
+        self.next_batch += 1
+        if self.next_batch >= len(self.groups) // per_batch:  # the last incomplete batch is dropped
+            self.epoch, self.next_batch, self.groups = self.epoch + 1, 0, None
+        scalars = {("loss" if name == "loss" else f"loss_{name}"): float(value.detach())
+                   for name, value in losses.items()}
+        return {**scalars, "pairs": batch.n_pairs * self.dist.world, "data_s": (t1 - t0) + mining_s,
+                "model_s": t2 - t1}
 
-    def barrier(self) -> None:
-        if self.world > 1:
-            dist.barrier()
+    def scalar_names(self) -> list[str]:
+        losses = [f"loss_{task}" for task in ("cma", "nvs") if task in self.cfg.tasks]
+        return ["epoch", "lr", "loss", *losses, "pairs_per_s", "data_s", "model_s"]
 
-    def close(self) -> None:
-        if self.owned:
-            dist.destroy_process_group()
+    def log_entry(self, totals: dict[str, float], n: int, dist: Distributed) -> dict[str, float]:
+        names = [k for k in ("loss", "loss_cma", "loss_nvs") if k in totals]
+        means = dist.mean([totals[k] / n for k in names])
+        elapsed = totals["data_s"] + totals["model_s"]
+        entry: dict[str, Any] = {"epoch": self.step_epoch, "lr": float(self.scheduler.get_last_lr()[0])}
+        entry.update(zip(names, means, strict=True))
+        entry.update(pairs_per_s=totals["pairs"] / elapsed if elapsed > 0 else 0.0,
+                     data_s=totals["data_s"] / n, model_s=totals["model_s"] / n)
+        return entry
+
+    def progress_postfix(self, entry: Mapping[str, float]) -> dict[str, str]:
+        return {"loss": f"{entry['loss']:.4f}", "pairs_s": f"{entry['pairs_per_s']:.0f}"}
+
+    def metric_names(self) -> list[str]:
+        return list(self.cfg.val_splits)
+
+    def evaluate(self) -> dict[str, float]:
+        return {split: auc_of_groups(self.model, groups, self.table, self.cfg.score_kind(), self.dist.device)
+                for split, groups in self.val_groups.items()}
+
+    def finish(self, state: Mapping[str, Any], out_dir: Path) -> None:
+        cfg = self.cfg
+        save_encoders(self.model.language, self.model.visual, list(self.vocab.tokens), out_dir / ENCODERS_DIR,
+                      feature_source=cfg.feature_source, git_revision=state["git_revision"], seed=cfg.seed,
+                      pretrain_config=cfg.to_dict(), val_auc=state["val_auc"])
+        result = _result(cfg, out_dir, state)
+        (out_dir / RESULT_NAME).write_text(json.dumps(result.to_json(), indent=1))
+
+
+def loop_spec(cfg: PretrainConfig) -> LoopSpec:
+    return LoopSpec(out_dir=Path(cfg.out_dir), steps=cfg.steps, seed=cfg.seed, config=cfg.to_dict(),
+                    checkpoint_format=CHECKPOINT_FORMAT, log_every=cfg.log_every, eval_every=cfg.eval_every,
+                    checkpoint_every=cfg.checkpoint_every, resume=cfg.resume, progress=cfg.progress,
+                    name="pretrain", metrics_key="val_auc", non_semantic=NON_SEMANTIC)
 
 
 def train(cfg: PretrainConfig, *, stop_at_step: int | None = None) -> TrainResult:
     """Train (or resume, or return the finished run in cfg.out_dir) and validate."""
     if not cfg.out_dir or not cfg.data_dir:
         raise ValueError("PretrainConfig: data_dir and out_dir must be set")
-    threads_before = torch.get_num_threads()
-    torch.set_num_threads(cfg.threads)
-    ctx = _Distributed(cfg)
-    try:
-        return _train(cfg, ctx, stop_at_step)
-    finally:
-        ctx.close()
-        torch.set_num_threads(threads_before)
-
-
-def _train(cfg: PretrainConfig, ctx: _Distributed, stop_at_step: int | None) -> TrainResult:
-    from altr.data import DataDir, Vocab, view_orientations
-
-    started = time.perf_counter()
-    out_dir = Path(cfg.out_dir)
-    ckpt_path = out_dir / CHECKPOINT_NAME
-    saved = read_checkpoint(ckpt_path) if cfg.resume and ckpt_path.is_file() else None
-    if saved is not None:
-        diff = config_differences(saved["config"], cfg)
-        if diff:
-            raise ValueError(f"{ckpt_path}: was trained with a different config ({', '.join(diff)}); "
-                             "use another out_dir or resume=False")
-        if saved["finished"]:
-            return _result(cfg, out_dir, saved)
-
-    data = DataDir(cfg.data_dir)
-    vocab = Vocab(saved["vocab"]) if saved else data.vocab()
-    train_instr = data.instructions("train")
-    if cfg.max_train_instructions:
-        train_instr = train_instr[: cfg.max_train_instructions]
-    if len(train_instr) < cfg.batch_instructions:
-        raise ValueError(f"{data}: {len(train_instr)} train instructions, fewer than one batch of {cfg.batch_instructions}")
-    train_ids = encode_instructions(vocab, train_instr, cfg.max_tokens)
-    store = data.features(cfg.feature_source, cfg.feature_path or None)
-    scans = {ins.scan for ins in train_instr} | {s for split in cfg.val_splits for s in data.scans(split)}
-    table = FeatureTable(store, data.world, sorted(scans), cfg.prefetch_mb)
-
-    mcfg = model_config(cfg, len(vocab), table.dim)
-    vectors = None if saved else data.word_vectors(vocab, dim=cfg.embed_dim)[0]
-    model = TwoTowerModel(mcfg, view_orientations(), generator=torch.Generator().manual_seed(cfg.seed),
-                          word_vectors=vectors)
-    if cfg.feature_norm and not saved:
-        model.visual.set_feature_normalisation(*table.statistics(data.world, sorted({i.scan for i in train_instr})))
-    model.to(ctx.device)
-    params = [p for p in model.parameters() if p.requires_grad]
-    if cfg.optimizer == "sgd":
-        optimizer: torch.optim.Optimizer = torch.optim.SGD(params, lr=cfg.lr, momentum=cfg.momentum)
-    else:
-        optimizer = torch.optim.Adam(params, lr=cfg.lr)
-    scheduler = torch.optim.lr_scheduler.StepLR(optimizer, step_size=cfg.decay_every(), gamma=cfg.lr_decay)
-    step, epoch, next_batch, history, evals, wall_before = 0, 0, 0, [], [], 0.0
-    if saved:
-        model.load_state_dict(saved["model"])
-        optimizer.load_state_dict(saved["optimizer"])
-        scheduler.load_state_dict(saved["scheduler"])
-        step, epoch, next_batch = saved["step"], saved["epoch"], saved["next_batch"]
-        history, evals, wall_before = list(saved["history"]), list(saved["evals"]), float(saved["wall_s"])
-    trained: torch.nn.Module = model
-    if ctx.world > 1:
-        trained = torch.nn.parallel.DistributedDataParallel(
-            model, find_unused_parameters=set(cfg.tasks) != {"cma", "nvs"})
-
-    val_groups = {}
-    if ctx.is_main:
-        for split in cfg.val_splits:
-            val_groups[split] = validation_groups(
-                data, split, vocab, n_pr=cfg.val_n_pr, n_rw=cfg.val_n_rw, min_distance=cfg.min_distance,
-                seed=cfg.val_seed, max_instructions=cfg.val_max_instructions, max_tokens=cfg.max_tokens,
-                threads=cfg.mine_threads)
-
-    def state(finished: bool, val_auc: dict[str, float]) -> dict[str, Any]:
-        return {"config": cfg.to_dict(), "model_config": mcfg.to_dict(), "vocab": list(vocab.tokens),
-                "git_revision": git_revision(), "seed": cfg.seed, "step": step, "epoch": epoch,
-                "next_batch": next_batch, "history": history, "evals": evals,
-                "wall_s": wall_before + time.perf_counter() - started, "model": model.state_dict(),
-                "optimizer": optimizer.state_dict(), "scheduler": scheduler.state_dict(),
-                "finished": finished, "val_auc": val_auc, "score_kind": cfg.score_kind()}
-
-    def validate() -> dict[str, float]:
-        return {split: auc_of_groups(model, groups, table, cfg.score_kind(), ctx.device)
-                for split, groups in val_groups.items()}
-
-    counts = cfg.negative_counts()
-    per_batch = cfg.batch_instructions
-    bar = tqdm(total=cfg.steps, initial=step, disable=not (cfg.progress and ctx.is_main), desc="pretrain", unit="step")
-    window: dict[str, float] = {}
-    model.train()
-    while step < cfg.steps:
-        t_mine = time.perf_counter()
-        groups = mine_groups(data.world, train_instr, train_ids, counts, min_distance=cfg.min_distance,
-                             seed=cfg.seed + epoch, threads=cfg.mine_threads)
-        order = np.random.Generator(np.random.PCG64([cfg.seed, epoch])).permutation(len(groups))
-        mining_s = time.perf_counter() - t_mine
-        n_batches = len(groups) // per_batch
-        while next_batch < n_batches and step < cfg.steps:
-            t0 = time.perf_counter()
-            chosen = order[next_batch * per_batch : (next_batch + 1) * per_batch][ctx.rank :: ctx.world]
-            batch = collate([groups[i] for i in chosen], table).to(ctx.device)
-            t1 = time.perf_counter()
-            out = trained(batch.tokens, batch.lengths, batch.features, batch.step_mask, batch.pair_instr,
-                          batch.candidates, batch.same_view, cma="cma" in cfg.tasks, nvs="nvs" in cfg.tasks)
-            losses = batch_losses(out, batch.labels, cfg)
-            optimizer.zero_grad(set_to_none=True)
-            losses["loss"].backward()
-            if cfg.grad_clip > 0:
-                torch.nn.utils.clip_grad_norm_(model.parameters(), cfg.grad_clip)
-            optimizer.step()
-            scheduler.step()
-            t2 = time.perf_counter()
-            step += 1
-            next_batch += 1
-            data_s = (t1 - t0) + mining_s
-            mining_s = 0.0
-            for name, value in losses.items():
-                window[name] = window.get(name, 0.0) + float(value.detach())
-            window["pairs"] = window.get("pairs", 0.0) + batch.n_pairs * ctx.world
-            window["data_s"] = window.get("data_s", 0.0) + data_s
-            window["model_s"] = window.get("model_s", 0.0) + (t2 - t1)
-            window["n"] = window.get("n", 0.0) + 1
-            if step % cfg.log_every == 0 or step == cfg.steps:
-                history.append(_log_entry(window, step, epoch, float(scheduler.get_last_lr()[0]), ctx))
-                window = {}
-                bar.set_postfix(loss=f"{history[-1]['loss']:.4f}", pairs_s=f"{history[-1]['pairs_per_s']:.0f}")
-            bar.update(1)
-            if cfg.eval_every and step % cfg.eval_every == 0 and step < cfg.steps and ctx.is_main:
-                evals.append({"step": step, "val_auc": validate()})
-            if step % cfg.checkpoint_every == 0 and ctx.is_main:
-                save_checkpoint(out_dir / CHECKPOINT_NAME, state(False, {}))
-            if stop_at_step is not None and step >= stop_at_step:
-                bar.close()
-                raise TrainingStopped(f"stopped after step {step} as asked")
-        if next_batch >= n_batches:
-            epoch, next_batch = epoch + 1, 0
-    bar.close()
-
-    # Every rank must end with the same weights (DDP keeps them in lock-step); check it.
-    digests: list[Any] = [weights_digest(model)]
-    if ctx.world > 1:
-        digests = [None] * ctx.world
-        dist.all_gather_object(digests, weights_digest(model))
-        if len(set(digests)) != 1:
-            raise RuntimeError(f"ranks ended with different weights: {digests}")
-    val_auc: dict[str, float] = {}
-    if ctx.is_main:
-        val_auc = validate()
-        final = {**state(True, val_auc), "rank_digests": digests}
-        save_checkpoint(out_dir / CHECKPOINT_NAME, final)
-        save_encoders(model.language, model.visual, list(vocab.tokens), out_dir / ENCODERS_DIR,
-                      feature_source=cfg.feature_source, git_revision=final["git_revision"], seed=cfg.seed,
-                      pretrain_config=cfg.to_dict(), val_auc=val_auc)
-        result = _result(cfg, out_dir, final)
-        (out_dir / RESULT_NAME).write_text(json.dumps(result.to_json(), indent=1))
-    ctx.barrier()
-    if not ctx.is_main:
-        return _result(cfg, out_dir, read_checkpoint(out_dir / CHECKPOINT_NAME))
-    return result
-
-
-def weights_digest(model: torch.nn.Module) -> str:
-    """sha256 of every parameter and buffer, in state-dict order (bitwise identity)."""
-    h = hashlib.sha256()
-    for name, value in model.state_dict().items():
-        h.update(name.encode())
-        h.update(value.detach().cpu().contiguous().numpy().tobytes())
-    return h.hexdigest()
-
-
-def _log_entry(window: dict[str, float], step: int, epoch: int, lr: float, ctx: _Distributed) -> dict[str, Any]:
-    n = window["n"]
-    names = [k for k in ("loss", "cma", "nvs") if k in window]
-    means = ctx.mean([window[k] / n for k in names])
-    elapsed = window["data_s"] + window["model_s"]
-    entry: dict[str, Any] = {"step": step, "epoch": epoch, "lr": lr}
-    for name, value in zip(names, means, strict=True):
-        entry[name if name == "loss" else f"loss_{name}"] = value
-    entry.update(pairs_per_s=window["pairs"] / elapsed if elapsed > 0 else 0.0,
-                 data_s=window["data_s"] / n, model_s=window["model_s"] / n)
-    return entry
+    with torch_threads(cfg.threads):
+        dist = Distributed(cfg.device)
+        try:
+            dist.check_divisible(cfg.batch_instructions, "batch_instructions")
+            state = run_loop(PretrainTask(cfg, dist), loop_spec(cfg), dist, stop_at_step=stop_at_step)
+        finally:
+            dist.close()
+    return _result(cfg, Path(cfg.out_dir), state)
 
 
 def _result(cfg: PretrainConfig, out_dir: Path, state: dict[str, Any]) -> TrainResult:
