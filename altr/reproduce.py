@@ -20,6 +20,7 @@ import traceback
 from collections.abc import Sequence
 from types import ModuleType
 
+from altr.data import resolve_data_dir
 from paper_tables import TABLES
 from paper_tables.common import (
     RESULTS_DIR,
@@ -29,7 +30,6 @@ from paper_tables.common import (
     environment,
     markdown_table,
     render_markdown,
-    resolve_data_dir,
     resolve_device,
 )
 from paper_tables.run_cache import RunCache

@@ -12,15 +12,17 @@ import argparse
 import csv
 import json
 import math
-import platform
-import subprocess
-import time
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from altr.data.locate import DATA_DIR_HELP, data_dir_argument, data_dir_label, resolve_data_dir
 from altr.paths import REPO_ROOT
+from altr.training import resolve_device as resolve_device  # noqa: F401
+from altr.training.provenance import environment as run_environment
+from altr.training.provenance import git_revision as git_revision  # noqa: F401  (run_cache's)
 
 RESULTS_DIR = REPO_ROOT / "results"
 DEFAULT_DATA_DIR = "embedded:default"
@@ -39,39 +41,9 @@ class TableOptions:
     fresh: bool = False  # retrain even when the run cache holds a matching run
 
 
-def resolve_data_dir(spec: str) -> Path:
-    """`embedded:<size>` (a generated world, made once into the cache), `real` (the shared
-    R2R data) or a directory in the R2R layout."""
-    if spec.startswith("embedded:"):
-        from altr.data import embedded_data_dir
-
-        return Path(embedded_data_dir(spec.split(":", 1)[1]))
-    if spec == "real":
-        from altr.paths import shared_data_dir
-
-        found = shared_data_dir()
-        if found is None:
-            raise FileNotFoundError("--data-dir real: no real R2R data (set ALTR_DATA)")
-        return found
-    path = Path(spec).expanduser().resolve()
-    if not (path / "connectivity").is_dir():
-        raise FileNotFoundError(f"--data-dir {spec}: no connectivity/ directory in {path}")
-    return path
-
-
-def resolve_device(device: str) -> str:
-    """`auto` means CUDA when torch sees a GPU, else CPU; anything else is passed through."""
-    if device != "auto":
-        return device
-    import torch
-
-    return "cuda" if torch.cuda.is_available() else "cpu"
-
-
 def add_common_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--data-dir", default=DEFAULT_DATA_DIR,
-                        help="a directory in the R2R layout, 'real' (shared R2R data) or "
-                             "'embedded:<smoke|default|large>' (default: %(default)s)")
+    parser.add_argument("--data-dir", type=data_dir_argument, default=DEFAULT_DATA_DIR,
+                        help=f"{DATA_DIR_HELP} (default: %(default)s)")
     parser.add_argument("--scale", default="default", choices=("smoke", "default", "paper"))
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=Path, default=None,
@@ -232,40 +204,23 @@ def write_csv(path: Path, columns: Sequence[str], rows: Sequence[Mapping[str, An
             writer.writerow({c: ("" if row.get(c) is None else row.get(c)) for c in columns})
 
 
-def git_revision() -> dict[str, Any]:
-    """HEAD of the checkout and whether the tree has uncommitted changes (read-only git)."""
-    try:
-        head = subprocess.run(["git", "-C", str(REPO_ROOT), "rev-parse", "HEAD"],
-                              capture_output=True, text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", str(REPO_ROOT), "status", "--porcelain",
-                                "--untracked-files=no"],
-                               capture_output=True, text=True, check=True).stdout.strip()
-        return {"revision": head, "dirty": bool(dirty)}
-    except (OSError, subprocess.CalledProcessError):
-        return {"revision": "unknown", "dirty": None}
-
-
 def environment(options: TableOptions) -> dict[str, Any]:
-    import numpy
-    import torch
-
-    device_name = options.device
-    if options.device.startswith("cuda") and torch.cuda.is_available():
-        device_name = f"{options.device} ({torch.cuda.get_device_name(options.device)})"
+    """`altr.training.environment` of this process plus the table options; paths are named
+    without machine paths (data by its `--data-dir` form, the run cache relative to out)."""
     return {
-        "python": platform.python_version(),
-        "platform": platform.platform(),
-        "torch": torch.__version__,
-        "numpy": numpy.__version__,
-        "torch_threads": torch.get_num_threads(),
-        "device": device_name,
-        "git": git_revision(),
+        **run_environment(options.device),
         "seed": options.seed,
         "scale": options.scale,
-        "data_dir": str(options.data_dir),
-        "run_cache": str(options.cache_dir),
-        "written_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        "data_dir": data_dir_label(options.data_dir),
+        "run_cache": _relative(options.cache_dir, options.out),
     }
+
+
+def _relative(path: Path, start: Path) -> str:
+    try:
+        return os.path.relpath(Path(path).resolve(), Path(start).resolve())
+    except ValueError:  # another drive (Windows)
+        return Path(path).name
 
 
 def write_table(result: TableResult, options: TableOptions) -> TableResult:
@@ -277,7 +232,9 @@ def write_table(result: TableResult, options: TableOptions) -> TableResult:
     write_csv(csv_path, result.columns, result.rows)
     md_path.write_text(result.markdown())
     env = environment(options)
-    env.update(table=result.name, table_wall_s=result.wall_s, runs=result.runs)
+    runs = [{**run, "checkpoint": _relative(run["checkpoint"], out)} if "checkpoint" in run else run
+            for run in result.runs]
+    env.update(table=result.name, table_wall_s=result.wall_s, runs=runs)
     env_path.write_text(json.dumps(env, indent=2, sort_keys=True, default=str) + "\n")
     result.files.update(csv=csv_path, markdown=md_path, environment=env_path)
     return result

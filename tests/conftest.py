@@ -21,6 +21,20 @@ def _require_real_data() -> Path:
     return found
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _caches_in_a_temporary_directory(tmp_path_factory):
+    """altr's caches (generated worlds, converted feature stores) go to one temporary folder
+    per session instead of ~/.cache/altr, so no test writes outside a temporary directory;
+    subprocesses inherit it through the environment."""
+    before = os.environ.get("ALTR_CACHE")
+    os.environ["ALTR_CACHE"] = str(tmp_path_factory.mktemp("altr-cache"))
+    yield
+    if before is None:
+        os.environ.pop("ALTR_CACHE", None)
+    else:
+        os.environ["ALTR_CACHE"] = before
+
+
 @pytest.fixture(scope="session")
 def real_data_dir() -> Path:
     """Root of the real R2R data (connectivity/, R2R/, glove/, regions/, REVERIE/, ...)."""

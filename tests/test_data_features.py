@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 import math
 import shutil
-import time
+from collections import Counter
 
 import numpy as np
 import pytest
@@ -223,19 +223,33 @@ REAL_CHAIR = ("RPmz2sHmrrY", "eed1d184bb7d4b9eb6b18f0755937e24")  # one chair, o
 
 @pytest.fixture(scope="module")
 def real_objects(real_data_dir, tmp_path_factory):
+    """The real object features, built in-process (workers=1) with every annotation file read
+    counted: what keeps the build fast is reading each file once (its time is measured by
+    altr.bench, not asserted here)."""
+    import altr.data.features.objects as objects
+
     dd = DataDir(real_data_dir)
     folder = tmp_path_factory.mktemp("objects")
-    started = time.perf_counter()
-    store = build_object_features(dd, ObjectFeatureConfig(), folder / "store")
-    yield dd, store, time.perf_counter() - started
+    reads: Counter[str] = Counter()
+    parse = objects.parse_bbox_file
+
+    def counted(path, viewpoint):
+        reads[str(path)] += 1
+        return parse(path, viewpoint)
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(objects, "parse_bbox_file", counted)
+        store = build_object_features(dd, ObjectFeatureConfig(), folder / "store", workers=1)
+    yield dd, store, reads
     del store
     shutil.rmtree(folder, ignore_errors=True)  # ~200 MB
 
 
-def test_real_object_features_cover_every_viewpoint_fast(real_objects):
-    dd, store, seconds = real_objects
+def test_real_object_features_cover_every_viewpoint_reading_each_file_once(real_objects, real_data_dir):
+    dd, store, reads = real_objects
     assert len(store) == 10567 == sum(len(dd.world.viewpoints(s)) for s in dd.world.scans)
-    assert seconds < 60, f"building object features took {seconds:.1f} s"
+    assert reads and set(reads.values()) == {1}
+    assert len(reads) == len(list((real_data_dir / "REVERIE" / "BBox").glob("*.json")))
     assert store.meta["fallbacks"] == {}  # every included viewpoint has a BBox file and a room
     assert isinstance(store.array, np.memmap)
     x = store.get(*REAL_CHAIR)
@@ -260,9 +274,9 @@ def test_real_room_part_is_the_room_label(real_objects, real_data_dir):
     assert (room.argmax(axis=1) == rooms[scan][vp]).all() and (room.sum(axis=1) == 1).all()
 
 
-def test_real_cache_reopens_instantly(real_objects):
+def test_real_cache_reopens_without_reading_the_array(real_objects):
     _, store, _ = real_objects
-    started = time.perf_counter()
     again = MemmapFeatureStore(store.folder)
-    assert time.perf_counter() - started < 2.0
+    # memory-mapped read-only: opening costs no read of the ~200 MB, whatever the machine
+    assert isinstance(again.array, np.memmap) and again.array.mode == "r"
     np.testing.assert_array_equal(again.get(*REAL_CHAIR), store.get(*REAL_CHAIR))

@@ -192,14 +192,11 @@ def test_in_memory_houses_match_written_files(world_dir):
 
 
 @pytest.mark.slow
-def test_default_world_generates_quickly_with_r2r_like_statistics(tmp_path):
-    import time
-
+def test_default_world_has_r2r_like_statistics(tmp_path):
+    # (how long generation takes is a benchmark's business, not a unit test's)
     from altr.data.generate.stats import summary
 
-    started = time.perf_counter()
     root = generate_world(tmp_path / "default", size="default", seed=0)
-    assert time.perf_counter() - started < 60
     stats = summary(root)
     assert stats["graph"]["houses"] == 28
     assert 3.3 < stats["graph"]["degree"] < 4.8

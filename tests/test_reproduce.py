@@ -62,5 +62,7 @@ def test_command_line_rejects_unknown_tables_and_missing_data_dirs(tmp_path, cap
     with pytest.raises(SystemExit) as exit_info:
         reproduce.main(["--tables", "1,9", "--out", str(tmp_path)])
     assert exit_info.value.code == 2 and "'9'" in capsys.readouterr().err
-    with pytest.raises(FileNotFoundError, match="no connectivity/ directory"):
+    with pytest.raises(SystemExit) as exit_info:
         reproduce.main(["--data-dir", str(tmp_path / "nowhere"), "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert exit_info.value.code == 2 and "no connectivity/ directory" in err and "accepted forms" in err

@@ -25,8 +25,8 @@ from typing import Any
 import numpy as np
 
 import altr_core
+from altr.data.locate import DATA_DIR_HELP, data_dir_argument, resolve_data_dir
 from altr.eval import episode_scores, load_results, match_results, split_episodes
-from altr.paths import shared_data_dir
 
 
 def best_time(fn: Callable[[], Any], repeats: int) -> tuple[tuple[float, float], Any]:
@@ -189,14 +189,13 @@ def format_table(rows: list[dict]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m altr.bench core", description=__doc__)
-    parser.add_argument("--data-dir", type=Path, default=None, help="default: shared data")
+    parser.add_argument("--data-dir", type=data_dir_argument, default="real",
+                        help=f"{DATA_DIR_HELP} (default: real)")
     parser.add_argument("--repeats", type=int, default=20, help="best of N (default 20)")
     parser.add_argument("--networkx-repeats", type=int, default=1)
     parser.add_argument("--json", type=Path, default=None, help="also write the rows here")
     args = parser.parse_args(argv)
-    data_dir = args.data_dir or shared_data_dir()
-    if data_dir is None:
-        parser.error("no data directory found: pass --data-dir")
+    data_dir = resolve_data_dir(args.data_dir)
     rows = run(data_dir, args.repeats, args.networkx_repeats)
     threads = os.environ.get("RAYON_NUM_THREADS", f"all ({os.cpu_count()} CPUs)")
     print(f"altr_core threads: {threads}; load average {os.getloadavg()[0]:.2f}")

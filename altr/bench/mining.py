@@ -23,9 +23,9 @@ from pathlib import Path
 from typing import Any
 
 import altr_core
+from altr.data.locate import DATA_DIR_HELP, data_dir_argument, resolve_data_dir
 from altr.mining_checks import violations
 from altr.mining_reference import TablesCache, mine_negatives_reference
-from altr.paths import shared_data_dir
 
 SETTING: dict[str, Any] = {"ps": 4, "rw": 3, "pr": 3, "min_distance": 5.0}
 
@@ -98,7 +98,8 @@ def format_report(result: dict) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m altr.bench mining", description=__doc__)
-    parser.add_argument("--data-dir", type=Path, default=None, help="default: shared data")
+    parser.add_argument("--data-dir", type=data_dir_argument, default="real",
+                        help=f"{DATA_DIR_HELP} (default: real)")
     parser.add_argument("--split", default="train")
     parser.add_argument("--repeats", type=int, default=5, help="best of N (default 5)")
     parser.add_argument("--python-repeats", type=int, default=None,
@@ -108,9 +109,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", type=Path, default=None, help="also write the result here")
     args = parser.parse_args(argv)
-    data_dir = args.data_dir or shared_data_dir()
-    if data_dir is None:
-        parser.error("no data directory found: pass --data-dir")
+    data_dir = resolve_data_dir(args.data_dir)
     threads = args.threads or None
     python_repeats = args.repeats if args.python_repeats is None else args.python_repeats
     result = run(data_dir, args.split, args.repeats, python_repeats, threads, args.seed)

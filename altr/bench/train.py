@@ -97,12 +97,13 @@ def report(bench: dict[str, Any]) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    from paper_tables.common import resolve_data_dir, resolve_device
+    from altr.data.locate import DATA_DIR_HELP, data_dir_argument, resolve_data_dir
+    from altr.training import resolve_device
 
     parser = argparse.ArgumentParser(prog="python -m altr.bench train", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--data-dir", default="embedded:default",
-                        help="directory, 'real' or 'embedded:<size>' (default: %(default)s)")
+    parser.add_argument("--data-dir", type=data_dir_argument, default="embedded:default",
+                        help=f"{DATA_DIR_HELP} (default: %(default)s)")
     parser.add_argument("--scale", default="smoke", choices=("smoke", "default", "paper"))
     parser.add_argument("--steps", type=int, default=100)
     parser.add_argument("--device", default="auto")

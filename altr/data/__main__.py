@@ -3,6 +3,9 @@
 python -m altr.data generate OUT_DIR [--size smoke|default|large] [--seed N]
 python -m altr.data check DATA_DIR [--source tsv|hdf5|objects] [--path FILE]
 python -m altr.data features DATA_DIR --source objects | tsv PATH | hdf5 PATH
+
+DATA_DIR (or `--data-dir DATA_DIR`) is a directory, `real` or `embedded:<smoke|default|large>`
+(see altr.data.locate).
 """
 
 from __future__ import annotations
@@ -11,6 +14,8 @@ import argparse
 import sys
 import time
 from pathlib import Path
+
+from altr.data.locate import DATA_DIR_HELP, data_dir_argument, resolve_data_dir
 
 
 def _generate(args: argparse.Namespace) -> int:
@@ -63,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
     generate.set_defaults(run=_generate)
 
     check = commands.add_parser("check", help="validate a data directory and print statistics")
-    check.add_argument("data_dir")
+    check.add_argument("data_dir", nargs="?", type=data_dir_argument, help=DATA_DIR_HELP)
     check.add_argument(
         "--source", choices=("objects", "tsv", "hdf5"), help="check coverage of this feature store"
     )
@@ -71,7 +76,7 @@ def main(argv: list[str] | None = None) -> int:
     check.set_defaults(run=_check)
 
     features = commands.add_parser("features", help="build the memory-mapped feature cache")
-    features.add_argument("data_dir")
+    features.add_argument("data_dir", nargs="?", type=data_dir_argument, help=DATA_DIR_HELP)
     features.add_argument(
         "--source",
         nargs="+",
@@ -83,8 +88,15 @@ def main(argv: list[str] | None = None) -> int:
         "--workers", type=int, default=None, help="processes for --source objects"
     )
     features.set_defaults(run=_features)
+    for sub in (check, features):
+        sub.add_argument("--data-dir", dest="data_dir_option", type=data_dir_argument,
+                         metavar="DATA_DIR", help="the same as the positional DATA_DIR")
 
     args = parser.parse_args(argv)
+    if args.command in ("check", "features"):
+        if (args.data_dir is None) == (args.data_dir_option is None):
+            parser.error(f"{args.command}: give the data directory once, as DATA_DIR or --data-dir")
+        args.data_dir = resolve_data_dir(args.data_dir or args.data_dir_option)
     try:
         return args.run(args)
     except (OSError, ValueError, KeyError) as err:

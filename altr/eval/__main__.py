@@ -9,9 +9,9 @@ import json
 import sys
 from pathlib import Path
 
+from altr.data.locate import DATA_DIR_HELP, data_dir_argument, resolve_data_dir
 from altr.eval.metrics import SUCCESS_DISTANCE
 from altr.eval.split_eval import evaluate_results_file
-from altr.paths import shared_data_dir
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -20,9 +20,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--split", required=True, help="val_seen, val_unseen, train, ...")
     parser.add_argument(
         "--data-dir",
-        type=Path,
-        default=None,
-        help="data directory in the R2R layout (default: $ALTR_DATA or ../shared/data)",
+        type=data_dir_argument,
+        default="real",
+        help=f"{DATA_DIR_HELP} (default: real)",
     )
     parser.add_argument(
         "--success-distance", type=float, default=SUCCESS_DISTANCE, help="metres (default 3)"
@@ -32,11 +32,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    data_dir = args.data_dir or shared_data_dir()
-    if data_dir is None:
-        print("altr.eval: error: no data directory (pass --data-dir)", file=sys.stderr)
-        return 1
     try:
+        data_dir = resolve_data_dir(args.data_dir)
         metrics = evaluate_results_file(
             args.results, args.split, data_dir, success_distance=args.success_distance
         )

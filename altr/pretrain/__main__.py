@@ -1,5 +1,5 @@
 """python -m altr.pretrain --config cfg.json | --scale default --tasks cma,nvs --negatives ps,pr,rw
---data-dir DIR --out DIR [--steps N] [--seed S] [--device cpu|cuda] [--set key=value ...]
+--data-dir DIR|real|embedded:<size> --out DIR [--steps N] [--seed S] [--device cpu|cuda] [--set key=value ...]
 
 Runs single-process, or one process per rank under torchrun. Prints the result JSON (without
 the history) on rank 0."""
@@ -11,6 +11,7 @@ import json
 import os
 import sys
 
+from altr.data.locate import DATA_DIR_HELP, data_dir_argument, resolve_data_dir
 from altr.pretrain.config import PRESETS, PretrainConfig
 from altr.pretrain.trainer import train
 
@@ -28,7 +29,7 @@ def build_config(argv: list[str] | None = None) -> PretrainConfig:
     parser.add_argument("--scale", choices=sorted(PRESETS), help="preset to start from (default: default)")
     parser.add_argument("--tasks", help="comma-separated subset of cma,nvs")
     parser.add_argument("--negatives", help="comma-separated subset of ps,pr,rw")
-    parser.add_argument("--data-dir")
+    parser.add_argument("--data-dir", type=data_dir_argument, help=DATA_DIR_HELP)
     parser.add_argument("--out")
     parser.add_argument("--steps", type=int)
     parser.add_argument("--seed", type=int)
@@ -41,7 +42,8 @@ def build_config(argv: list[str] | None = None) -> PretrainConfig:
         if not sep:
             parser.error(f"--set expects KEY=VALUE, got {item!r}")
         overrides[key] = _parse_value(value)
-    named = {"tasks": args.tasks, "negatives": args.negatives, "data_dir": args.data_dir, "out_dir": args.out,
+    data_dir = None if args.data_dir is None else str(resolve_data_dir(args.data_dir))
+    named = {"tasks": args.tasks, "negatives": args.negatives, "data_dir": data_dir, "out_dir": args.out,
              "steps": args.steps, "seed": args.seed, "device": args.device}
     overrides.update({k: v for k, v in named.items() if v is not None})
     if args.config:

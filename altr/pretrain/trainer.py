@@ -120,10 +120,10 @@ class PretrainTask(TrainingTask):
         self.dist = dist
 
     def build(self, saved: Mapping[str, Any] | None) -> None:
-        from altr.data import DataDir, FeatureTable, Vocab, view_orientations
+        from altr.data import DataDir, FeatureTable, Vocab, resolve_data_dir, view_orientations
 
         cfg, device = self.cfg, self.dist.device
-        data = DataDir(cfg.data_dir)
+        data = DataDir(resolve_data_dir(cfg.data_dir))  # a directory, "real" or "embedded:<size>"
         vocab = Vocab(saved["vocab"]) if saved else data.vocab()
         train_instr = data.instructions("train")
         if cfg.max_train_instructions:

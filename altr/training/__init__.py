@@ -14,6 +14,7 @@ from altr.training.checkpoint import (
     save_checkpoint,
     weights_digest,
 )
+from altr.training.device import resolve_device
 from altr.training.distributed import Distributed
 from altr.training.loop import LoopSpec, TrainingStopped, TrainingTask, run_loop
 from altr.training.progress import progress_bar
@@ -43,6 +44,7 @@ __all__ = [
     "progress_bar",
     "read_checkpoint",
     "read_scalars",
+    "resolve_device",
     "revision_label",
     "run_loop",
     "save_checkpoint",
