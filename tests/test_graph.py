@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from support.strategies import connectivity_records
 
 import altr_core
 
@@ -55,30 +56,6 @@ def write_scan(directory: Path, scan: str, records: list[dict]) -> Path:
     path = directory / f"{scan}_connectivity.json"
     path.write_text(json.dumps(records))
     return path
-
-
-@st.composite
-def connectivity_records(draw) -> list[dict]:
-    """A connectivity file: some excluded viewpoints, asymmetric unobstructed flags, integer
-    coordinates (so equal-length routes and axis-aligned directions occur)."""
-    n = draw(st.integers(1, 18))
-    coords = st.integers(-6, 6).map(float)
-    records = []
-    for i in range(n):
-        x, y, z = draw(coords), draw(coords), draw(st.sampled_from([0.0, 0.0, 1.0, -1.5]))
-        pose = [1.0, 0, 0, x, 0, 1.0, 0, y, 0, 0, 1.0, z, 0, 0, 0, 1.0]
-        flags = draw(st.lists(st.booleans(), min_size=n, max_size=n))
-        records.append(
-            {
-                "image_id": f"vp{i:02d}x",
-                "pose": pose,
-                "included": draw(st.booleans()) or i == 0,
-                "visible": flags,
-                "unobstructed": flags,
-                "height": 1.5,
-            }
-        )
-    return records
 
 
 def check_against_networkx(world: altr_core.World, scan: str, path: Path) -> None:

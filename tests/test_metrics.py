@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from support.strategies import episodes
 
 import altr_core
 from altr.eval import (
@@ -88,21 +89,6 @@ def python_episode(world, scan, trajectory, reference):
         "sdtw": ndtw if success else 0.0,
         "cls": pc * ls,
     }
-
-
-@st.composite
-def episodes(draw, world):
-    scan = draw(st.sampled_from(world.scans))
-    ids, d = world.viewpoints(scan), world.distances(scan)
-    start = draw(st.integers(0, len(ids) - 1))
-    reachable = np.flatnonzero(np.isfinite(d[start])).tolist()
-    goal = draw(st.sampled_from(reachable))
-    reference = world.shortest_path(scan, ids[start], ids[goal])
-    walk = [ids[start]]
-    for _ in range(draw(st.integers(0, 10))):
-        options = [n.viewpoint for n in world.navigable(scan, walk[-1])] + [walk[-1]]
-        walk.append(draw(st.sampled_from(options)))
-    return scan, walk, reference
 
 
 def test_per_episode_metrics_match_python(real_world):

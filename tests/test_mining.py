@@ -1,5 +1,5 @@
 """`altr_core.mine_negatives` on generated graphs: every guarantee (checked by the independent
-`altr.mining_checks`), counts short only when exhaustive search finds nothing more, the
+tests/support/mining_checks.py), counts short only when exhaustive search finds nothing more, the
 pure-Python reference agreeing on counts, determinism, and every bad input."""
 
 from __future__ import annotations
@@ -14,10 +14,11 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from support.mining_checks import shortfalls, violations
+from support.strategies import graph_and_batch, vps
 
 import altr_core
-from altr.mining_checks import shortfalls, violations
-from altr.mining_reference import TablesCache, mine_negatives_reference
+from altr.bench.reference_mining import TablesCache, mine_negatives_reference
 
 
 def write_scan(directory: Path, scan: str, positions, edges, excluded=()) -> None:
@@ -40,10 +41,6 @@ def grid_scan(directory: Path, scan: str, width: int, height: int, spacing: floa
     write_scan(directory, scan, positions, edges)
 
 
-def vps(*indices: int) -> list[str]:
-    return [f"v{i}" for i in indices]
-
-
 @pytest.fixture(scope="module")
 def grids():
     """Scans "small" (4 x 2, 3 m), "grid" (8 x 8, 2 m) and "pair" (two viewpoints 1 m apart)."""
@@ -53,30 +50,6 @@ def grids():
         grid_scan(root, "grid", 8, 8, 2.0)
         write_scan(root, "pair", [(0, 0, 0), (1, 0, 0)], [(0, 1)])
         yield altr_core.load_world(root)
-
-
-@st.composite
-def graph_and_batch(draw):
-    """A random scan of up to 8 viewpoints in a 12 m square (one maybe excluded) and a batch of
-    walks on it, some repeated."""
-    n = draw(st.integers(2, 8))
-    positions = [(draw(st.floats(0, 12)), draw(st.floats(0, 12)), draw(st.floats(0, 1)))
-                 for _ in range(n)]
-    edges = [(a, b) for a in range(n) for b in range(a + 1, n) if draw(st.booleans())]
-    excluded = {draw(st.integers(0, n - 1))} if n > 3 and draw(st.booleans()) else set()
-    neighbours = {i: sorted({b for a, b in edges if a == i and b not in excluded}
-                            | {a for a, b in edges if b == i and a not in excluded})
-                  for i in range(n) if i not in excluded}
-    batch = []
-    for _ in range(draw(st.integers(1, 6))):
-        path = [draw(st.sampled_from(sorted(neighbours)))]
-        for _ in range(draw(st.integers(0, 5))):
-            options = neighbours[path[-1]]
-            if not options:
-                break
-            path.append(draw(st.sampled_from(options)))
-        batch.append(("s", vps(*path)))
-    return positions, edges, excluded, batch
 
 
 @settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])

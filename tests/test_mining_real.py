@@ -7,10 +7,10 @@ from __future__ import annotations
 import json
 
 import pytest
+from support.mining_checks import shortfalls, violations
 
 import altr_core
-from altr.mining_checks import shortfalls, violations
-from altr.mining_reference import TablesCache, mine_negatives_reference
+from altr.bench.reference_mining import TablesCache, mine_negatives_reference
 
 
 @pytest.fixture(scope="module")

@@ -48,12 +48,12 @@ def test_negative_subsets_and_score_kind():
     assert PretrainConfig(tasks=("cma", "nvs")).score_kind() == "cma"
 
 
-def test_json_round_trip_and_cli(tmp_path):
+def test_json_round_trip_and_cli(tmp_path, smoke_data_dir):
     cfg = PretrainConfig.preset("smoke", data_dir="/d", out_dir="/o", tasks=("nvs",))
     path = tmp_path / "cfg.json"
     path.write_text(json.dumps(cfg.to_dict()))
     assert PretrainConfig.from_json(path) == cfg
-    cli = build_config(["--scale", "smoke", "--tasks", "cma", "--negatives", "ps,pr", "--data-dir", "/d",
+    cli = build_config(["--scale", "smoke", "--tasks", "cma", "--negatives", "pr,ps", "--data-dir", str(smoke_data_dir),
                         "--out", "/o", "--steps", "7", "--set", "lr=0.5", "--set", "log_every=7",
                         "--set", "checkpoint_every=7"])
     assert (cli.tasks, cli.negatives, cli.steps, cli.lr, cli.text_hidden) == (("cma",), ("ps", "pr"), 7, 0.5, 64)

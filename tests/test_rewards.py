@@ -7,22 +7,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from support.strategies import walks
 
 import altr_core
-
-
-@st.composite
-def walks(draw, world: altr_core.World, max_len: int = 12):
-    scan = draw(st.sampled_from(world.scans))
-    ids, d = world.viewpoints(scan), world.distances(scan)
-    start = draw(st.integers(0, len(ids) - 1))
-    walk = [ids[start]]
-    for _ in range(draw(st.integers(0, max_len))):
-        options = [n.viewpoint for n in world.navigable(scan, walk[-1])] + [walk[-1]]
-        walk.append(draw(st.sampled_from(options)))
-    reachable = np.flatnonzero(np.isfinite(d[start]))
-    goal = ids[int(draw(st.sampled_from(reachable.tolist())))]
-    return scan, walk, goal
 
 
 def test_step_rewards_telescope_and_end_with_the_success_indicator(real_world):

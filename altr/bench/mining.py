@@ -1,10 +1,11 @@
 """`python -m altr.bench mining`: negative mining for every R2R train path (4,675; paper
 setting 4 PS / 3 RW / 3 PR, 5 m), `altr_core.mine_negatives` against the pure-Python
-`altr.mining_reference` with the same semantics and algorithm.
+`altr.bench.reference_mining` with the same semantics and algorithm.
 
-Both outputs are checked with `altr.mining_checks.violations` and must return the same
-number of negatives of each kind for each path (the counts are exact: fewer than asked only
-where none exist), so the two rows time the same job. Each row is the best of `--repeats`
+Both must return the same number of negatives of each kind for each path (the counts are
+exact: fewer than asked only where none exist), so the two rows time the same job. (That
+each output meets every guarantee is the tests' job: tests/test_mining_real.py checks both
+on the same split with the independent checker in tests/support.) Each row is the best of `--repeats`
 calls (the same number for both, so that neither side gets more chances at a quiet moment of
 a shared machine; `--python-repeats` overrides it for the Python row). Each row gives wall
 time and process CPU time (all threads); on a machine shared with other jobs the CPU-time
@@ -23,9 +24,8 @@ from pathlib import Path
 from typing import Any
 
 import altr_core
+from altr.bench.reference_mining import mine_negatives_reference
 from altr.data.locate import DATA_DIR_HELP, data_dir_argument, resolve_data_dir
-from altr.mining_checks import violations
-from altr.mining_reference import TablesCache, mine_negatives_reference
 
 SETTING: dict[str, Any] = {"ps": 4, "rw": 3, "pr": 3, "min_distance": 5.0}
 
@@ -55,11 +55,6 @@ def run(data_dir: Path, split: str, repeats: int, python_repeats: int, threads: 
     python_s, python_cpu_s, python = timed(
         lambda: mine_negatives_reference(world, positives, seed=seed, **SETTING), python_repeats
     )
-    tables = TablesCache(world)
-    for name, negatives in (("altr_core", rust), ("Python reference", python)):
-        problems = violations(world, positives, negatives, tables=tables, **SETTING)
-        if problems:
-            raise AssertionError(f"{name}: {len(problems)} violations, first: {problems[0]}")
     if [(i, k) for i, k, _ in rust] != [(i, k) for i, k, _ in python]:
         raise AssertionError("altr_core and the Python reference return different counts")
     return {

@@ -17,6 +17,7 @@ import torch
 from torch import Tensor
 
 from altr.data.features.table import FeatureTable
+from altr.negative_kinds import NEGATIVE_KINDS
 
 if TYPE_CHECKING:
     import altr_core
@@ -47,7 +48,7 @@ def mine_groups(
 ) -> list[Group]:
     """Mine `counts` negatives per instruction (one positive per instruction, so the three
     instructions of a path get independent negatives) and group them with their positive.
-    Kinds are ordered ps, rw, pr within a group, each in the miner's order."""
+    Kinds are in NEGATIVE_KINDS order (ps, rw, pr) within a group, each in the miner's order."""
     import altr_core
 
     positives = [(ins.scan, list(ins.path)) for ins in instructions]
@@ -58,7 +59,7 @@ def mine_groups(
     negatives: list[list[tuple[str, tuple[str, ...]]]] = [[] for _ in positives]
     for index, kind, path in mined:
         negatives[index].append((kind, tuple(path)))
-    order = {"ps": 0, "rw": 1, "pr": 2}
+    order = {kind: i for i, kind in enumerate(NEGATIVE_KINDS)}
     groups = []
     for ins, ids, negs in zip(instructions, token_ids, negatives, strict=True):
         negs = sorted(negs, key=lambda kp: order[kp[0]])  # stable: keeps the miner's order

@@ -29,8 +29,9 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
+from altr.negative_kinds import NEGATIVE_KINDS, canonical_order
+
 TASKS = ("cma", "nvs")
-NEGATIVE_KINDS = ("ps", "pr", "rw")
 SCORE_KINDS = ("auto", "cma", "nvs")
 
 # Fields that do not change what is computed: they may differ when a run is resumed.
@@ -44,7 +45,7 @@ class PretrainConfig:
     scale: str = "default"  # the preset these values started from (recorded, not used)
     # What is trained
     tasks: tuple[str, ...] = ("cma", "nvs")
-    negatives: tuple[str, ...] = ("ps", "pr", "rw")
+    negatives: tuple[str, ...] = NEGATIVE_KINDS  # kept in NEGATIVE_KINDS order (a set, really)
     n_ps: int = 4  # negatives per positive of each kind (paper: 4 PS, 3 RW, 3 PR)
     n_rw: int = 3
     n_pr: int = 3
@@ -103,6 +104,7 @@ class PretrainConfig:
             if isinstance(value, str):
                 value = [v for v in value.split(",") if v]
             setattr(self, name, tuple(value))
+        self.negatives = canonical_order(self.negatives)  # the same run, whatever order they were given in
         self.validate()
 
     def validate(self) -> None:
@@ -149,7 +151,7 @@ class PretrainConfig:
     def negative_counts(self) -> dict[str, int]:
         """Negatives per positive of each kind used for training (0 for kinds not chosen)."""
         counts = {"ps": self.n_ps, "rw": self.n_rw, "pr": self.n_pr}
-        return {k: (n if k in self.negatives else 0) for k, n in counts.items()}
+        return {k: (counts[k] if k in self.negatives else 0) for k in NEGATIVE_KINDS}
 
     def decay_every(self) -> int:
         return self.lr_decay_every or max(1, self.steps // 3)

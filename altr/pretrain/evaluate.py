@@ -10,6 +10,7 @@ import numpy as np
 import torch
 
 from altr.data.features.table import FeatureTable
+from altr.negative_kinds import NEGATIVE_KINDS
 from altr.pretrain.batches import POSITIVE, Group, collate
 from altr.pretrain.checkpoint import Pretrained, load_pretrained
 from altr.pretrain.metrics import roc_auc
@@ -51,9 +52,9 @@ def evaluate_checkpoint(
     pre = _pretrained(path, device)
     data = _data(data_dir)
     cfg = pre.config
-    unknown = set(negatives) - {"ps", "pr", "rw"}
+    unknown = set(negatives) - set(NEGATIVE_KINDS)
     if unknown or not negatives:
-        raise ValueError(f"negatives must be a non-empty subset of ps, pr, rw; got {negatives}")
+        raise ValueError(f"negatives must be a non-empty subset of {', '.join(NEGATIVE_KINDS)}; got {negatives}")
     groups = validation_groups(data, split, Vocab(pre.vocab_tokens), n_pr=cfg.val_n_pr if "pr" in negatives else 0,
                                n_rw=cfg.val_n_rw if "rw" in negatives else 0, n_ps=cfg.n_ps if "ps" in negatives else 0,
                                min_distance=cfg.min_distance, seed=seed, max_instructions=max_instructions,

@@ -18,8 +18,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import altr_core
+from altr.negative_kinds import NEGATIVE_KINDS
 
-KINDS = ("ps", "rw", "pr")
+KINDS = NEGATIVE_KINDS
 # Same bound as altr_core (WALK_SEARCH_BUDGET in rust/altr-core/src/mining.rs).
 WALK_SEARCH_BUDGET = 1 << 15
 ENUMERATE_INTERIORS_UP_TO = 7

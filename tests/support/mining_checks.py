@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from math import factorial
 
 import altr_core
-from altr.mining_reference import KINDS, Negative, Positive, ScanTables, TablesCache
+from altr.bench.reference_mining import KINDS, Negative, Positive, ScanTables, TablesCache
 
 
 def violations(
