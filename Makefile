@@ -1,6 +1,6 @@
 # One entry point for users and CI.
 #   make run    install everything (venv, Rust extension) and run the main job
-#   make test   install everything and run every test (cargo, pytest, stub check, lint)
+#   make test   install everything and run every test (cargo, pytest, stub check, lint, mypy)
 # The virtual environment lives outside the checkout so that a fresh clone (CI) reuses it
 # instead of downloading torch again; set ALTR_VENV to put it elsewhere.
 
@@ -37,6 +37,7 @@ test-python:
 
 lint:
 	$(ALTR_VENV)/bin/ruff check altr tests paper_tables
+	$(PY) -m mypy altr
 
 bench: setup
 	$(PY) -m altr.bench core

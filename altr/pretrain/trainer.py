@@ -115,6 +115,8 @@ def pair_losses(trained: torch.nn.Module, batch: PairBatch, cfg: PretrainConfig)
 class PretrainTask(TrainingTask):
     """Pre-training's hooks for `altr.training.run_loop`."""
 
+    model: TwoTowerModel
+
     def __init__(self, cfg: PretrainConfig, dist: Distributed):
         self.cfg = cfg
         self.dist = dist
@@ -262,7 +264,7 @@ def train(cfg: PretrainConfig, *, stop_at_step: int | None = None) -> TrainResul
     return _result(cfg, Path(cfg.out_dir), state)
 
 
-def _result(cfg: PretrainConfig, out_dir: Path, state: dict[str, Any]) -> TrainResult:
+def _result(cfg: PretrainConfig, out_dir: Path, state: Mapping[str, Any]) -> TrainResult:
     return TrainResult(out_dir=out_dir, checkpoint=out_dir / CHECKPOINT_NAME, encoders_dir=out_dir / ENCODERS_DIR,
                        history=list(state["history"]), val_auc=dict(state["val_auc"]), wall_s=float(state["wall_s"]),
                        config=cfg, score_kind=state["score_kind"], git_revision=state["git_revision"],

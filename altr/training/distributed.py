@@ -5,13 +5,10 @@ WORLD_SIZE is unset or 1, so the same trainer code runs either way."""
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
-from typing import Any, TypeVar
+from typing import Any
 
 import torch
 import torch.distributed as dist
-
-T = TypeVar("T")
 
 
 class Distributed:
@@ -41,9 +38,10 @@ class Distributed:
         if n % self.world:
             raise ValueError(f"{what} {n} is not divisible by the {self.world} ranks")
 
-    def shard(self, global_batch: Sequence[T]) -> Sequence[T]:
-        """This rank's share of a global batch: items rank, rank + world, ... (disjoint
-        shards; the global batch is the same whatever the number of ranks)."""
+    def shard(self, global_batch: Any) -> Any:
+        """This rank's share of a global batch (a list, tuple or array): items rank,
+        rank + world, ... (disjoint shards; the global batch is the same whatever the number
+        of ranks)."""
         return global_batch[self.rank :: self.world]
 
     def mean(self, values: list[float]) -> list[float]:

@@ -93,7 +93,7 @@ def turn_phrase(rng: random.Random, turn: float) -> str | None:
     if degrees < 35:
         return None
     if degrees < 60:
-        table = P.SLIGHT
+        table: tuple[str, ...] = P.SLIGHT
     elif degrees < 125:
         table = P.TURN
     elif degrees < 160:

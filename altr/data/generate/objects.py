@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import random
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -146,7 +147,8 @@ def place_objects(rng: random.Random, layout: Layout, points: list[Viewpoint]) -
                 if placed is not None:
                     attribute = object_attribute(rng, spec.name)
                     salience = rng.uniform(0.4, 1.6)
-                    objects.append(SceneObject(str(next_id), spec.name, room.index, *placed, attribute, salience))
+                    centre, size = placed
+                    objects.append(SceneObject(str(next_id), spec.name, room.index, centre, size, attribute, salience))
                     next_id += rng.randint(1, 3)
     for k, obj in enumerate(objects):
         if obj.object_id == "":
@@ -169,7 +171,7 @@ def _stair_objects(layout: Layout, room: Room) -> list[SceneObject]:
     return out
 
 
-def _place(rng: random.Random, room: Room, spec: ObjectKind, room_points) -> tuple | None:
+def _place(rng: random.Random, room: Room, spec: ObjectKind, room_points) -> tuple[Any, Any] | None:
     """Centre and size of one object in the room, clear of every viewpoint (so no camera
     stands inside furniture); None when 20 tries find no room for it."""
     w, d, h = spec.size

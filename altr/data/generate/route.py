@@ -156,6 +156,7 @@ def describe(house: House, path: list[int], start_heading: float) -> Route:
                     used.add(current.turn_landmark.name)
             moves.append(current)
         else:
+            assert current is not None  # step 0 always starts a move
             current.last_step = step
             current.room_to = rooms[step + 1]
             current.stairs = current.stairs or stairs

@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -76,8 +77,8 @@ def vocab_size(root: Path) -> int:
     return sum(1 for line in (root / "R2R" / "train_vocab.txt").read_text().splitlines() if line)
 
 
-def summary(root: Path) -> dict[str, dict[str, float]]:
-    out = {"graph": graph_stats(root), "bbox": bbox_stats(root), "vocab": {"train vocab": vocab_size(root)}}
+def summary(root: Path) -> dict[str, dict[str, Any]]:
+    out: dict[str, dict[str, Any]] = {"graph": graph_stats(root), "bbox": bbox_stats(root), "vocab": {"train vocab": vocab_size(root)}}
     for name in ("train", "val_seen", "val_unseen", "test"):
         out[name] = split_stats(root, name)
     return out
