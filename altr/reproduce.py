@@ -18,6 +18,7 @@ import sys
 import time
 import traceback
 from collections.abc import Sequence
+from pathlib import Path
 from types import ModuleType
 
 from altr.data import resolve_data_dir
@@ -32,7 +33,20 @@ from paper_tables.common import (
     render_markdown,
     resolve_device,
 )
-from paper_tables.run_cache import RunCache
+from paper_tables.run_cache import RunCache, RunRecord
+
+CURVES_DIR = "curves"
+
+
+def run_curves(record: RunRecord, out_dir: Path) -> Path | None:
+    """<out_dir>/<key>.png: the training curves of a run from the scalars.csv beside its
+    checkpoint; None for runs trained before runs wrote one."""
+    from altr.training import SCALARS_NAME, plot_scalars
+
+    scalars = Path(record.checkpoint).parent / SCALARS_NAME
+    if not scalars.is_file():
+        return None
+    return plot_scalars(scalars, out_dir / f"{record.key}.png", title=f"{record.label} ({record.key})")
 
 
 def table_module(key: str) -> ModuleType:
@@ -128,13 +142,15 @@ def report_markdown(outcomes: Sequence[TableOutcome], options: TableOptions,
             continue
         seen.add(record.key)
         stale = record.git.get("revision") != git["revision"]
+        curve = run_curves(record, options.out / CURVES_DIR)
         runs.append({"run": record.label, "key": record.key, "train wall s": record.wall_s,
                      "from cache": record.reused,
                      "trained at git": record.git.get("revision", "?")[:10]
-                     + (" (other revision)" if stale else "")})
+                     + (" (other revision)" if stale else ""),
+                     "curves": f"[png]({curve.relative_to(options.out)})" if curve else None})
     if runs:
         lines += ["## Pre-training runs", "", markdown_table(
-            ["run", "key", "train wall s", "from cache", "trained at git"], runs), ""]
+            ["run", "key", "train wall s", "from cache", "trained at git", "curves"], runs), ""]
     return "\n".join(lines)
 
 

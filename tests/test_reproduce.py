@@ -66,3 +66,31 @@ def test_command_line_rejects_unknown_tables_and_missing_data_dirs(tmp_path, cap
         reproduce.main(["--data-dir", str(tmp_path / "nowhere"), "--out", str(tmp_path)])
     err = capsys.readouterr().err
     assert exit_info.value.code == 2 and "no connectivity/ directory" in err and "accepted forms" in err
+
+
+def test_report_plots_and_links_the_curves_of_runs_that_logged_scalars(options):
+    import matplotlib.image
+
+    from altr.training import ScalarLog
+
+    def trainer(cfg):
+        result = FakeTrainer()(cfg)
+        if "nvs" in cfg.tasks:  # only these runs leave a scalars.csv beside their checkpoint
+            with ScalarLog(cfg.out_dir, ["loss", "val_auc/val_seen"], tensorboard=False) as log:
+                log.write(1, {"loss": 1.0})
+                log.write(2, {"loss": 0.5, "val_auc/val_seen": 0.7})
+        return result
+
+    cache = RunCache(options.cache_dir, train_fn=trainer, make_config=fake_config)
+    outcomes = reproduce.reproduce(options, ["3"], cache, echo=False)
+    report = reproduce.report_markdown(outcomes, options, cache, total_s=1.0)
+    runs = report.split("## Pre-training runs")[1]
+    linked = [r for r in cache.used if "nvs" in r.label.lower()]
+    assert linked
+    for record in cache.used:
+        png = options.out / "curves" / f"{record.key}.png"
+        if record in linked:
+            assert f"[png](curves/{record.key}.png)" in runs
+            assert matplotlib.image.imread(png).ndim == 3
+        else:
+            assert not png.exists()

@@ -14,6 +14,7 @@ from altr.training.checkpoint import (
     save_checkpoint,
     weights_digest,
 )
+from altr.training.curves import plot_scalars
 from altr.training.device import resolve_device
 from altr.training.distributed import Distributed
 from altr.training.loop import LoopSpec, TrainingStopped, TrainingTask, run_loop
@@ -41,6 +42,7 @@ __all__ = [
     "config_differences",
     "environment",
     "git_revision",
+    "plot_scalars",
     "progress_bar",
     "read_checkpoint",
     "read_scalars",
