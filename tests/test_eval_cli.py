@@ -128,5 +128,8 @@ def test_missing_files(real_data_dir, capsys, tmp_path):
     (tmp_path / "r.json").write_text("[]")
     err = run_bad(real_data_dir, capsys, tmp_path / "r.json", split="val_nowhere")
     assert "R2R_val_nowhere.json" in err
-    code = main([str(tmp_path / "r.json"), "--split", "val_seen", "--data-dir", str(tmp_path)])
-    assert code == 1 and "R2R_val_seen.json" in capsys.readouterr().err
+    # a directory that is not in the R2R layout is a usage error naming the accepted forms
+    with pytest.raises(SystemExit) as exit_info:
+        main([str(tmp_path / "r.json"), "--split", "val_seen", "--data-dir", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert exit_info.value.code == 2 and "no connectivity/" in err and "accepted forms" in err
