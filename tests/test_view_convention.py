@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import math
 
-import altr_core
 import numpy as np
 import pytest
 from test_graph import write_scan
 
+import altr_core
 from altr.data.orientation import PathGeometry, relative_view_orientations, view_orientations
 from altr.pretrain.batches import Group, hashed_heading
 

@@ -162,17 +162,18 @@ class VisualEncoder(nn.Module):
         """The recurrence over prepared views (B, L, 36, D + 4) (see `views`) and move inputs
         (B, L, move_dim): (H^V, pooled v, attention weights)."""
         batch, length = step_mask.shape
+        move_inputs = None
         if self.cfg.move_dim:
             if moves is None or moves.shape != (batch, length, self.cfg.move_dim):
                 got = None if moves is None else tuple(moves.shape)
                 raise ValueError(f"VisualEncoder: this encoder reads move inputs (B, L, {self.cfg.move_dim}), got {got}")
-            moves = moves.to(views.dtype)
+            move_inputs = moves.to(views.dtype)
         mask = step_mask.bool()
         state = self.initial_state(batch, views.device)
         outputs, pooled_all, weights_all = [], [], []
         for t in range(length):
             pooled, weights = self.pool(views[:, t], state)
-            lstm_input = torch.cat([pooled, moves[:, t]], dim=-1) if self.cfg.move_dim else pooled
+            lstm_input = pooled if move_inputs is None else torch.cat([pooled, move_inputs[:, t]], dim=-1)
             new_state = self.step(lstm_input, state)
             keep = mask[:, t, None]
             state = [(torch.where(keep, h1, h0), torch.where(keep, c1, c0)) for (h1, c1), (h0, c0) in zip(new_state, state, strict=True)]
