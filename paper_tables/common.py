@@ -25,6 +25,7 @@ from altr.training.provenance import environment as run_environment
 from altr.training.provenance import git_revision as git_revision  # noqa: F401  (run_cache's)
 
 RESULTS_DIR = REPO_ROOT / "results"
+SPLITS = ("val_seen", "val_unseen")
 DEFAULT_DATA_DIR = "embedded:default"
 
 
@@ -100,6 +101,24 @@ def mean_and_spread(values: Sequence[float]) -> tuple[float, float]:
     if len(values) == 1:
         return mean, 0.0
     return mean, math.sqrt(sum((v - mean) ** 2 for v in values) / (len(values) - 1))
+
+
+def per_seed_auc(records: Mapping[Any, Sequence[Any]], name_of) -> list[dict[str, dict[str, float]]]:
+    """[{split: {row name: AUC %}} for each seed] of {row key: [run record per seed]}, the
+    seeds in the order trained; `name_of(row key)` names a row."""
+    n_seeds = len(next(iter(records.values())))
+    return [{split: {name_of(key): as_percent(runs[i].val_auc[split], f"{name_of(key)} {split}")
+                     for key, runs in records.items()} for split in SPLITS} for i in range(n_seeds)]
+
+
+def add_seed_columns(row: dict[str, Any], name: str, per_seed: Sequence[Mapping[str, Mapping[str, float]]],
+                     ours: dict[str, dict[str, float]]) -> None:
+    """ours_<split> (mean over seeds) and ours_<split>_sd (sample sd) of row `name`, also
+    recorded in ours[split][name] for the ordering checks."""
+    for split in SPLITS:
+        mean, spread = mean_and_spread([values[split][name] for values in per_seed])
+        ours[split][name] = row[f"ours_{split}"] = mean
+        row[f"ours_{split}_sd"] = spread
 
 
 def seed_verdicts(claim_pairs: Sequence[tuple[str, str]], per_seed: Sequence[Mapping[str, float]]) -> str:

@@ -15,10 +15,11 @@ from typing import Any
 from paper_tables.common import (
     TableOptions,
     TableResult,
-    as_percent,
+    add_seed_columns,
     check_ordering,
     mean_and_spread,
     parse_table_options,
+    per_seed_auc,
     seed_verdicts,
     write_table,
 )
@@ -60,26 +61,16 @@ def table1_checks(ours: dict[str, dict[str, float]]) -> list:
             for split in ("val_seen", "val_unseen")]
 
 
-def per_seed_values(records: dict[tuple[str, ...], list[Any]]) -> list[dict[str, dict[str, float]]]:
-    """[{split: {row name: AUC %}} for each seed]."""
-    n_seeds = len(next(iter(records.values())))
-    return [{split: {row_name(r): as_percent(records[r][i].val_auc[split], f"{row_name(r)} {split}")
-                     for r in TABLE1_ROWS} for split in ("val_seen", "val_unseen")} for i in range(n_seeds)]
-
-
 def build_rows(records: dict[tuple[str, ...], list[Any]]) -> tuple[list[dict], dict]:
     """Rows (means and spreads over each row's seeds) and {split: {row: mean AUC %}}."""
-    per_seed = per_seed_values(records)
+    per_seed = per_seed_auc(records, row_name)
     rows, ours = [], {"val_seen": {}, "val_unseen": {}}
     for negatives in TABLE1_ROWS:
         runs, name = records[negatives], row_name(negatives)
         row: dict[str, Any] = {"negatives": name, "PS": "ps" in negatives, "PR": "pr" in negatives,
                                "RW": "rw" in negatives,
                                "paper_val_unseen": TABLE1_VAL_UNSEEN_AUC[frozenset(negatives)]}
-        for split in ("val_seen", "val_unseen"):
-            mean, spread = mean_and_spread([values[split][name] for values in per_seed])
-            ours[split][name] = row[f"ours_{split}"] = mean
-            row[f"ours_{split}_sd"] = spread
+        add_seed_columns(row, name, per_seed, ours)
         row["unseen_auc_vs_ps"] = 100 * mean_and_spread([r.diagnostic("val_unseen", "auc_by_kind", "ps")
                                                          for r in runs])[0]
         row["unseen_within_instruction"] = 100 * mean_and_spread(
@@ -102,7 +93,7 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
                            for seed in seeds]
                for negatives in TABLE1_ROWS}
     rows, ours = build_rows(records)
-    per_seed = per_seed_values(records)
+    per_seed = per_seed_auc(records, row_name)
     verdicts = [f"\"{claim}\" holds on val unseen in {seed_verdicts(pairs, [v['val_unseen'] for v in per_seed])}"
                 for claim, pairs in claim_pairs().items()]
     ps_pr = [("PS+PR", "PS"), ("PS+PR", "PR")]

@@ -14,11 +14,12 @@ from typing import Any
 from paper_tables.common import (
     TableOptions,
     TableResult,
-    as_percent,
+    add_seed_columns,
     chain,
     check_ordering,
     mean_and_spread,
     parse_table_options,
+    per_seed_auc,
     seed_verdicts,
     write_table,
 )
@@ -68,25 +69,15 @@ def nvs_scoring_note() -> str:
             "it matches its instruction.")
 
 
-def per_seed_values(records: dict[tuple[str, ...], list[Any]]) -> list[dict[str, dict[str, float]]]:
-    """[{split: {row name: AUC %}} for each seed], the seeds in the order trained."""
-    n_seeds = len(next(iter(records.values())))
-    return [{split: {row_name(t): as_percent(records[t][i].val_auc[split], f"{row_name(t)} {split}")
-                     for t in ROWS} for split in ("val_seen", "val_unseen")} for i in range(n_seeds)]
-
-
 def build_rows(records: dict[tuple[str, ...], list[Any]]) -> tuple[list[dict], dict]:
     """Rows (means and spreads over the seeds of each row) and {split: {row: mean AUC %}}."""
-    per_seed = per_seed_values(records)
+    per_seed = per_seed_auc(records, row_name)
     rows, ours = [], {"val_seen": {}, "val_unseen": {}}
     for tasks in ROWS:
         runs, name = records[tasks], row_name(tasks)
         row: dict[str, Any] = {"training": name, "paper_val_seen": TABLE3_AUC[tasks]["val_seen"],
                                "paper_val_unseen": TABLE3_AUC[tasks]["val_unseen"]}
-        for split in ("val_seen", "val_unseen"):
-            mean, spread = mean_and_spread([values[split][name] for values in per_seed])
-            ours[split][name] = row[f"ours_{split}"] = mean
-            row[f"ours_{split}_sd"] = spread
+        add_seed_columns(row, name, per_seed, ours)
         for column, path in DIAGNOSTIC_COLUMNS:
             row[column] = 100.0 * mean_and_spread([r.diagnostic("val_unseen", *path) for r in runs])[0]
         row.update(n_seeds=len(runs), score=runs[0].summary.get("score_kind"),
@@ -104,7 +95,7 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
                        for seed in options.all_seeds()]
                for tasks in ROWS}
     rows, ours = build_rows(records)
-    per_seed = per_seed_values(records)
+    per_seed = per_seed_auc(records, row_name)
     seeds = options.all_seeds()
     result = TableResult(
         name=NAME, title=TITLE, columns=COLUMNS, rows=rows, checks=table3_checks(ours),

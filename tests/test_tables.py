@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import math
 from dataclasses import dataclass
@@ -278,3 +279,28 @@ def test_run_cache_names_a_corrupt_record(tmp_path):
     (tmp_path / "runs" / record.key / "run.json").write_text("{not json")
     with pytest.raises(ValueError, match=f"{record.key}.*run.json"):
         RunCache(tmp_path / "runs", train_fn=trainer).run(cfg, "a")
+
+
+def test_tables_over_seeds_report_mean_spread_and_per_seed_verdicts(options):
+    class SeededTrainer(FakeTrainer):
+        """The fake AUCs, shifted by seed: seed 1 swaps the CMA and CMA+NVS order."""
+
+        def __call__(self, cfg):
+            result = super().__call__(cfg)
+            if cfg.seed == 1 and cfg.tasks == ("cma", "nvs"):
+                result.val_auc = {k: v - 0.2 for k, v in result.val_auc.items()}
+            return result
+
+    trainer = SeededTrainer()
+    cache = RunCache(options.cache_dir, train_fn=trainer, make_config=fake_config)
+    seeded = dataclasses.replace(options, seeds=(0, 1))
+    result = table3.run(dataclasses.replace(seeded, out=options.out / "t3"), cache)
+    assert len(trainer.calls) == 6 and {c.seed for c in trainer.calls} == {0, 1}
+    rows = {r["training"]: r for r in result.rows}
+    both = rows["CMA+NVS"]
+    assert both["n_seeds"] == 2
+    # fake val_seen AUC 0.85 (seed 0) and 0.65 (seed 1): mean 75, sample sd 14.14
+    assert both["ours_val_seen"] == pytest.approx(75.0)
+    assert both["ours_val_seen_sd"] == pytest.approx(math.sqrt(200.0))
+    assert rows["CMA"]["ours_val_seen_sd"] == 0.0
+    assert any("1 of 2 seeds" in note for note in result.notes)
