@@ -4,6 +4,10 @@ negative mining, rewards and R2R metrics. See `_native.pyi` for the typed API.""
 from altr_core._native import (
     MinedNegativeArrays,
     Navigable,
+    NoPathError,
+    NotAnEdgeError,
+    UnknownScanError,
+    UnknownViewpointError,
     World,
     episode_metrics,
     load_world,
@@ -15,6 +19,10 @@ from altr_core._native import (
 __all__ = [
     "MinedNegativeArrays",
     "Navigable",
+    "NoPathError",
+    "NotAnEdgeError",
+    "UnknownScanError",
+    "UnknownViewpointError",
     "World",
     "episode_metrics",
     "load_world",

@@ -10,6 +10,10 @@ import numpy.typing as npt
 __all__ = [
     "MinedNegativeArrays",
     "Navigable",
+    "NoPathError",
+    "NotAnEdgeError",
+    "UnknownScanError",
+    "UnknownViewpointError",
     "World",
     "episode_metrics",
     "load_world",
@@ -17,6 +21,12 @@ __all__ = [
     "mine_negatives_arrays",
     "step_rewards",
 ]
+
+# Subclasses of the built-in raised before they existed, so `except KeyError` still works.
+class UnknownScanError(KeyError): ...
+class UnknownViewpointError(KeyError): ...
+class NotAnEdgeError(ValueError): ...
+class NoPathError(ValueError): ...
 
 @final
 class Navigable:
@@ -53,7 +63,6 @@ class World:
     ) -> list[str]: ...
     def path_length(self, scan: str, path: Sequence[str]) -> float: ...
     def is_walk(self, scan: str, path: Sequence[str]) -> bool: ...
-    def all_pairs_checksum(self) -> float: ...
 
 def load_world(
     connectivity_dir: str | os.PathLike[str], scans: Sequence[str] | None = None
@@ -112,3 +121,6 @@ def mine_negatives_arrays(
     seed: int = 0,
     threads: int | None = None,
 ) -> MinedNegativeArrays: ...
+
+# For altr.bench only (not public API).
+def _bench_all_pairs_checksum(world: World) -> float: ...

@@ -1,6 +1,8 @@
 """Bad input of every kind reaches Python as its precise exception with the culprit named:
-FileNotFoundError for missing files, ValueError for bad data and bad moves, KeyError for
-unknown scans and viewpoints, TypeError for wrong argument types. Never a panic."""
+FileNotFoundError for missing files, ValueError for bad data, KeyError for unknown ids,
+TypeError for wrong argument types. Never a panic. Four errors have types of their own that
+subclass the built-in (UnknownScanError and UnknownViewpointError of KeyError, NotAnEdgeError
+and NoPathError of ValueError), so callers can catch them without matching message text."""
 
 from __future__ import annotations
 
@@ -79,6 +81,28 @@ def test_malformed_connectivity_names_the_file(tmp_path, content, message):
     assert str(path) in str(info.value) and message in str(info.value)
 
 
+def raised(call, expected: type[BaseException]) -> BaseException:
+    """The exception `call` raises, caught by an `except expected` clause (any other type
+    propagates and fails the test)."""
+    try:
+        call()
+    except expected as error:
+        return error
+    pytest.fail(f"no {expected.__name__} raised")
+
+
+def test_error_types_subclass_the_builtins_raised_before():
+    for typed, builtin in (
+        (altr_core.UnknownScanError, KeyError),
+        (altr_core.UnknownViewpointError, KeyError),
+        (altr_core.NotAnEdgeError, ValueError),
+        (altr_core.NoPathError, ValueError),
+    ):
+        assert issubclass(typed, builtin) and typed is not builtin
+        assert typed.__module__ == "altr_core"
+        assert typed.__name__ in altr_core.__all__
+
+
 def test_unknown_scan_and_viewpoint(line_world):
     for call in (
         lambda: line_world.viewpoints("nope"),
@@ -87,9 +111,12 @@ def test_unknown_scan_and_viewpoint(line_world):
         lambda: line_world.navigable("nope", "v0"),
         lambda: line_world.teacher_actions(["nope"], ["v0"], ["v1"]),
         lambda: altr_core.episode_metrics(line_world, ["nope"], [["v0"]], [["v0", "v1"]]),
+        lambda: altr_core.step_rewards(line_world, ["nope"], [["v0"]], ["v1"]),
+        lambda: altr_core.mine_negatives(line_world, [("nope", ["v0"])]),
     ):
-        with pytest.raises(KeyError, match="unknown scan 'nope'"):
+        with pytest.raises(altr_core.UnknownScanError, match="unknown scan 'nope'"):
             call()
+        assert "unknown scan 'nope'" in str(raised(call, KeyError))
     for call in (
         lambda: line_world.index_of("line", "v9"),
         lambda: line_world.shortest_path("line", "v0", "v9"),
@@ -98,21 +125,42 @@ def test_unknown_scan_and_viewpoint(line_world):
         lambda: line_world.is_walk("line", ["v9"]),
         lambda: line_world.next_hops(["line"], ["v9"], ["v0"]),
         lambda: altr_core.episode_metrics(line_world, ["line"], [["v0"]], [["v0", "v9"]]),
+        lambda: altr_core.step_rewards(line_world, ["line"], [["v0"]], ["v9"]),
+        lambda: altr_core.mine_negatives(line_world, [("line", ["v0", "v9"])]),
     ):
-        with pytest.raises(KeyError, match="unknown viewpoint 'v9' in scan 'line'"):
+        message = "unknown viewpoint 'v9' in scan 'line'"
+        with pytest.raises(altr_core.UnknownViewpointError, match=message):
             call()
+        assert message in str(raised(call, KeyError))
+    # the two are told apart: an unknown viewpoint is not an unknown scan, and vice versa
+    with pytest.raises(altr_core.UnknownViewpointError):
+        try:
+            line_world.index_of("line", "v9")
+        except altr_core.UnknownScanError:
+            pytest.fail("an unknown viewpoint raised UnknownScanError")
+    assert not issubclass(altr_core.UnknownScanError, altr_core.UnknownViewpointError)
 
 
 def test_empty_paths_and_non_edge_moves(line_world):
-    with pytest.raises(ValueError, match="scan 'line': empty path"):
+    with pytest.raises(ValueError, match="scan 'line': empty path") as info:
         line_world.path_length("line", [])
+    assert type(info.value) is ValueError  # bad input, not a move: no typed error
+    jump_second = [("line", ["v0", "v1"]), ("line", ["v0", "v2"])]
     for call in (
         lambda: line_world.path_length("line", ["v0", "v2"]),
         lambda: altr_core.episode_metrics(line_world, ["line"], [["v0", "v2"]], [["v0", "v1"]]),
         lambda: altr_core.step_rewards(line_world, ["line"], [["v0", "v2"]], ["v1"]),
+        lambda: altr_core.mine_negatives(line_world, jump_second),
+        lambda: altr_core.mine_negatives_arrays(line_world, [("line", ["v0", "v2"])]),
     ):
-        with pytest.raises(ValueError, match="scan 'line': 'v0' -> 'v2' is not an edge"):
+        message = "scan 'line': 'v0' -> 'v2' is not an edge"
+        with pytest.raises(altr_core.NotAnEdgeError, match=message):
             call()
+        assert message in str(raised(call, ValueError))
+    error = raised(
+        lambda: altr_core.mine_negatives(line_world, jump_second), altr_core.NotAnEdgeError
+    )
+    assert str(error).startswith("positive 1: ")  # the batch item is still named
     with pytest.raises(ValueError, match="empty reference path"):
         altr_core.episode_metrics(line_world, ["line"], [["v0"]], [[]])
     with pytest.raises(ValueError, match="episode 'a': empty trajectory"):
@@ -127,12 +175,20 @@ def test_unreachable_goals(tmp_path):
     items[1]["unobstructed"] = [True, False, False]
     write(tmp_path, "split", items)
     world = altr_core.load_world(tmp_path)
-    with pytest.raises(ValueError, match="scan 'split': 'v2' is not reachable from 'v0'"):
-        world.shortest_path("split", "v0", "v2")
-    with pytest.raises(ValueError, match="episode '0': reference path: scan 'split': 'v0' -> 'v2'"):
+    for call in (
+        lambda: world.shortest_path("split", "v0", "v2"),
+        lambda: altr_core.step_rewards(world, ["split"], [["v0"]], ["v2"]),
+        lambda: world.teacher_actions(["split"], ["v0"], ["v2"]),
+        lambda: world.next_hops(["split"], ["v0"], ["v2"]),
+    ):
+        message = "scan 'split': 'v2' is not reachable from 'v0'"
+        with pytest.raises(altr_core.NoPathError, match=message):
+            call()
+        assert message in str(raised(call, ValueError))
+    with pytest.raises(
+        altr_core.NotAnEdgeError, match="episode '0': reference path: scan 'split': 'v0' -> 'v2'"
+    ):
         altr_core.episode_metrics(world, ["split"], [["v0"]], [["v0", "v2"]])
-    with pytest.raises(ValueError, match="'v2' is not reachable from 'v0'"):
-        altr_core.step_rewards(world, ["split"], [["v0"]], ["v2"])
 
 
 def test_wrong_argument_types_are_type_errors(line_world):

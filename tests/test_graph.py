@@ -15,6 +15,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import altr_core
+from altr_core._native import _bench_all_pairs_checksum
 
 
 def parse_connectivity(path: Path) -> tuple[list[str], np.ndarray, list[tuple[int, int]]]:
@@ -120,7 +121,7 @@ def test_generated_graphs_match_networkx_dijkstra(records, data):
             start, goal = data.draw(st.integers(0, n - 1)), data.draw(st.integers(0, n - 1))
             check_shortest_path(world, "gen", start, goal)
         d = world.distances("gen")
-        assert world.all_pairs_checksum() == pytest.approx(float(d[np.isfinite(d)].sum()))
+        assert _bench_all_pairs_checksum(world) == pytest.approx(float(d[np.isfinite(d)].sum()))
 
 
 def test_real_graphs_match_networkx_dijkstra(real_data_dir, real_world):
@@ -163,7 +164,7 @@ def test_all_pairs_checksum_recomputes_the_stored_distances(real_world):
     for scan in real_world.scans:
         d = real_world.distances(scan)
         total += float(d[np.isfinite(d)].sum())
-    assert real_world.all_pairs_checksum() == pytest.approx(total, rel=1e-12)
+    assert _bench_all_pairs_checksum(real_world) == pytest.approx(total, rel=1e-12)
 
 
 def test_index_lookup_and_walks(real_world):

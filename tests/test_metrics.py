@@ -189,10 +189,11 @@ def test_results_do_not_depend_on_the_thread_count(real_data_dir):
     fixture = real_data_dir / "eval_fixtures" / "val_seen_random_agent.json"
     script = (
         "import json, sys, altr_core\n"
+        "from altr_core._native import _bench_all_pairs_checksum\n"
         "from altr.eval import evaluate_results_file\n"
         "w = altr_core.load_world(sys.argv[1] + '/connectivity')\n"
         "m = evaluate_results_file(sys.argv[2], 'val_seen', sys.argv[1], world=w)\n"
-        "print(json.dumps([m, w.all_pairs_checksum(), w.distances(w.scans[5]).tolist()]))\n"
+        "print(json.dumps([m, _bench_all_pairs_checksum(w), w.distances(w.scans[5]).tolist()]))\n"
     )
     outputs = []
     for threads in ("1", "2"):

@@ -3,8 +3,8 @@ on the 90 real navigation graphs.
 
 Rows, timed side by side in one run (best of `--repeats`, networkx once by default since it
 takes seconds):
-- all-pairs shortest paths over every scan: `World.all_pairs_checksum()` (the shortest-path
-  part of `load_world`, without JSON parsing) vs networkx `all_pairs_dijkstra_path_length`
+- all-pairs shortest paths over every scan: `altr_core._native._bench_all_pairs_checksum`
+  (the shortest-path part of `load_world`, without JSON parsing) vs networkx `all_pairs_dijkstra_path_length`
   vs scipy `csgraph.shortest_path` (Dijkstra), each from prebuilt graphs; the sums of finite
   distances must agree;
 - the eight metrics of the val_seen random agent (1,021 episodes): `altr_core.episode_metrics`
@@ -27,6 +27,7 @@ import numpy as np
 import altr_core
 from altr.eval import episode_scores, load_results, match_results, split_episodes
 from altr.paths import shared_data_dir
+from altr_core._native import _bench_all_pairs_checksum
 
 
 def best_time(fn: Callable[[], Any], repeats: int) -> tuple[tuple[float, float], Any]:
@@ -128,7 +129,7 @@ def run(data_dir: Path, repeats: int, networkx_repeats: int) -> list[dict]:
         graphs.append(g)
         matrices.append(sp.csr_matrix((lengths, (edges[:, 0], edges[:, 1])), shape=(n, n)))
 
-    rust_s, rust_sum = best_time(world.all_pairs_checksum, repeats)
+    rust_s, rust_sum = best_time(lambda: _bench_all_pairs_checksum(world), repeats)
     nx_s, nx_sum = best_time(lambda: networkx_apsp(graphs), networkx_repeats)
     sc_s, sc_sum = best_time(lambda: scipy_apsp(matrices), repeats)
     for name, total in (("networkx", nx_sum), ("scipy", sc_sum)):

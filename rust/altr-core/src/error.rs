@@ -28,6 +28,13 @@ pub enum CoreError {
         from: String,
         to: String,
     },
+    /// A goal that no walk from the start reaches (another component of the graph).
+    #[error("scan '{scan}': '{to}' is not reachable from '{from}'")]
+    NoPath {
+        scan: String,
+        from: String,
+        to: String,
+    },
     /// Any other invalid argument (empty path, wrong array shape, bad parameter).
     #[error("{0}")]
     InvalidInput(String),

@@ -1,5 +1,9 @@
 //! One scan's navigation graph: included viewpoints, undirected weighted edges and the
 //! all-pairs geodesic distance matrix.
+//!
+//! The fields are private and read through accessors: the distance matrix is computed once
+//! from the adjacency, so a graph that could be edited in place would answer with stale
+//! distances.
 
 use crate::error::{CoreError, Result};
 use crate::shortest_paths;
@@ -7,13 +11,10 @@ use std::collections::HashMap;
 
 #[derive(Debug, Clone)]
 pub struct ScanGraph {
-    pub name: String,
-    /// Viewpoint ids in index order (the order of the connectivity file, included only).
-    pub viewpoints: Vec<String>,
-    /// Pose translations (x, y, z) in metres, z up.
-    pub positions: Vec<[f64; 3]>,
-    /// Neighbours of each viewpoint with the edge length, sorted by neighbour index.
-    pub adjacency: Vec<Vec<(usize, f64)>>,
+    name: String,
+    viewpoints: Vec<String>,
+    positions: Vec<[f64; 3]>,
+    adjacency: Vec<Vec<(usize, f64)>>,
     index: HashMap<String, usize>,
     /// Row-major n x n geodesic distances, `inf` when unreachable.
     distances: Vec<f64>,
@@ -74,6 +75,44 @@ impl ScanGraph {
             index,
             distances,
         })
+    }
+
+    /// The scan id.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Viewpoint ids in index order (the order of the connectivity file, included only).
+    pub fn viewpoints(&self) -> &[String] {
+        &self.viewpoints
+    }
+
+    /// Pose translations (x, y, z) in metres, z up, in index order.
+    pub fn positions(&self) -> &[[f64; 3]] {
+        &self.positions
+    }
+
+    /// Neighbours of each viewpoint with the edge length, sorted by neighbour index.
+    pub fn adjacency(&self) -> &[Vec<(usize, f64)>] {
+        &self.adjacency
+    }
+
+    /// `NotAnEdge` for the move `from` -> `to`, naming the scan and both viewpoints.
+    pub fn not_an_edge(&self, from: usize, to: usize) -> CoreError {
+        CoreError::NotAnEdge {
+            scan: self.name.clone(),
+            from: self.viewpoints[from].clone(),
+            to: self.viewpoints[to].clone(),
+        }
+    }
+
+    /// `NoPath` from `from` to `to`, naming the scan and both viewpoints.
+    pub fn no_path(&self, from: usize, to: usize) -> CoreError {
+        CoreError::NoPath {
+            scan: self.name.clone(),
+            from: self.viewpoints[from].clone(),
+            to: self.viewpoints[to].clone(),
+        }
     }
 
     pub fn len(&self) -> usize {
@@ -189,11 +228,9 @@ impl ScanGraph {
             if a == b {
                 continue;
             }
-            total += self.edge_length(a, b).ok_or_else(|| CoreError::NotAnEdge {
-                scan: self.name.clone(),
-                from: self.viewpoints[a].clone(),
-                to: self.viewpoints[b].clone(),
-            })?;
+            total += self
+                .edge_length(a, b)
+                .ok_or_else(|| self.not_an_edge(a, b))?;
         }
         Ok(total)
     }

@@ -131,7 +131,7 @@ pub fn score(
     if start != ref_start {
         return Err(CoreError::InvalidInput(format!(
             "scan '{}': the trajectory starts at '{}' but the reference path starts at '{}'",
-            graph.name, graph.viewpoints[start], graph.viewpoints[ref_start]
+            graph.name(), graph.viewpoints()[start], graph.viewpoints()[ref_start]
         )));
     }
     let path_length = graph.path_length(trajectory)?;
@@ -140,9 +140,7 @@ pub fn score(
         .map_err(|e| e.in_item("reference path"))?;
     let shortest_distance = graph.distance(start, goal);
     if shortest_distance.is_infinite() {
-        return Err(CoreError::InvalidInput(crate::navigation::unreachable(
-            graph, start, goal,
-        )));
+        return Err(graph.no_path(start, goal));
     }
     let nav_error = graph.distance(last, goal);
     let oracle_error = trajectory

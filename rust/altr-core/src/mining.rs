@@ -163,7 +163,7 @@ impl MinedNegatives<'_> {
         let graph = self.graphs[negative.positive];
         self.path(negative)
             .iter()
-            .map(|&v| graph.viewpoints[v].as_str())
+            .map(|&v| graph.viewpoints()[v].as_str())
             .collect()
     }
 
@@ -418,11 +418,7 @@ fn resolve_one<'w, S: AsRef<str>>(
     let path = graph.indices_of(ids)?;
     for pair in path.windows(2) {
         if !graph.is_edge(pair[0], pair[1]) {
-            return Err(CoreError::NotAnEdge {
-                scan: scan.to_string(),
-                from: graph.viewpoints[pair[0]].clone(),
-                to: graph.viewpoints[pair[1]].clone(),
-            });
+            return Err(graph.not_an_edge(pair[0], pair[1]));
         }
     }
     Ok((graph, path))

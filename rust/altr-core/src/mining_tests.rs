@@ -175,7 +175,7 @@ fn available(
             }
             continue;
         }
-        for &(n, _) in &g.adjacency[*w.last().unwrap()] {
+        for &(n, _) in &g.adjacency()[*w.last().unwrap()] {
             if !w.contains(&n) {
                 let mut longer = w.clone();
                 longer.push(n);
@@ -589,7 +589,7 @@ fn graph_and_batch() -> impl Strategy<Value = (World, Vec<(String, Vec<String>)>
                     let mut path = vec![*start];
                     for &c in choices.iter().take(len - 1) {
                         let here = *path.last().unwrap();
-                        let nbrs = &g.adjacency[here];
+                        let nbrs = &g.adjacency()[here];
                         if nbrs.is_empty() {
                             break;
                         }

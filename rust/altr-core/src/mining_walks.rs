@@ -122,7 +122,7 @@ impl WalkTables {
         let blocks = blocks_for(n);
         let mut neighbours = vec![[0; BLOCK]; n * blocks];
         for (v, row) in neighbours.chunks_exact_mut(blocks.max(1)).enumerate() {
-            for &(w, _) in &graph.adjacency[v] {
+            for &(w, _) in &graph.adjacency()[v] {
                 insert(row, w);
             }
         }

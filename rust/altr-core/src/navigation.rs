@@ -22,7 +22,7 @@
 //! assert_eq!(view_index(0.0, -0.6), 0); // looking down, straight ahead
 //! ```
 
-use crate::error::{CoreError, Result};
+use crate::error::Result;
 use crate::graph::ScanGraph;
 use crate::world::World;
 use rayon::prelude::*;
@@ -73,11 +73,11 @@ pub fn view_index(heading: f64, elevation: f64) -> usize {
 
 /// Navigable directions from viewpoint `at`, ordered by neighbour index (the adjacency order).
 pub fn navigable(graph: &ScanGraph, at: usize) -> Vec<Navigable> {
-    let here = &graph.positions[at];
-    graph.adjacency[at]
+    let here = &graph.positions()[at];
+    graph.adjacency()[at]
         .iter()
         .map(|&(j, w)| {
-            let (heading, elevation) = direction(here, &graph.positions[j]);
+            let (heading, elevation) = direction(here, &graph.positions()[j]);
             Navigable {
                 neighbour: j,
                 heading,
@@ -110,20 +110,13 @@ pub struct TeacherMove {
 pub fn teacher_move(graph: &ScanGraph, at: usize, goal: usize) -> Result<TeacherMove> {
     let next = graph
         .next_hop(at, goal)
-        .ok_or_else(|| CoreError::InvalidInput(unreachable(graph, at, goal)))?;
+        .ok_or_else(|| graph.no_path(at, goal))?;
     let action = if next == at {
         None
     } else {
-        graph.adjacency[at].iter().position(|&(j, _)| j == next)
+        graph.adjacency()[at].iter().position(|&(j, _)| j == next)
     };
     Ok(TeacherMove { next, action })
-}
-
-pub(crate) fn unreachable(graph: &ScanGraph, from: usize, to: usize) -> String {
-    format!(
-        "scan '{}': '{}' is not reachable from '{}'",
-        graph.name, graph.viewpoints[to], graph.viewpoints[from]
-    )
 }
 
 /// The teacher's moves for a batch of queries (in parallel, results in query order). The
@@ -216,7 +209,14 @@ mod tests {
             &[],
         )
         .unwrap();
-        let err = teacher_move(&g, 0, 1).unwrap_err().to_string();
-        assert!(err.contains("'b' is not reachable from 'a'"), "{err}");
+        let err = teacher_move(&g, 0, 1).unwrap_err();
+        assert!(
+            matches!(err, crate::CoreError::NoPath { .. }),
+            "not NoPath: {err:?}"
+        );
+        assert_eq!(
+            err.to_string(),
+            "scan 'split': 'b' is not reachable from 'a'"
+        );
     }
 }

@@ -50,11 +50,7 @@ pub fn step_rewards(
     // Validates every move (a jump would make the distance differences meaningless).
     graph.path_length(trajectory)?;
     if graph.distance(trajectory[0], goal).is_infinite() {
-        return Err(CoreError::InvalidInput(crate::navigation::unreachable(
-            graph,
-            trajectory[0],
-            goal,
-        )));
+        return Err(graph.no_path(trajectory[0], goal));
     }
     let mut rewards: Vec<f64> = trajectory
         .windows(2)
@@ -126,7 +122,7 @@ mod tests {
             let mut walk = vec![(rng.next_u32() as usize) % g.len()];
             for _ in 0..(rng.next_u32() % 12) {
                 let here = *walk.last().unwrap();
-                let options = &g.adjacency[here];
+                let options = &g.adjacency()[here];
                 let k = (rng.next_u32() as usize) % (options.len() + 1);
                 walk.push(if k == options.len() {
                     here

@@ -18,7 +18,8 @@ struct ConnectivityRecord {
 
 #[derive(Debug, Clone, Default)]
 pub struct World {
-    pub scans: Vec<ScanGraph>,
+    /// Private like `ScanGraph`'s fields, so that `by_name` always indexes it.
+    scans: Vec<ScanGraph>,
     by_name: HashMap<String, usize>,
 }
 
@@ -28,10 +29,10 @@ impl World {
     pub fn from_scans(scans: Vec<ScanGraph>) -> Result<Self> {
         let mut by_name = HashMap::with_capacity(scans.len());
         for (i, s) in scans.iter().enumerate() {
-            if by_name.insert(s.name.clone(), i).is_some() {
+            if by_name.insert(s.name().to_string(), i).is_some() {
                 return Err(CoreError::InvalidInput(format!(
                     "scan '{}' given twice",
-                    s.name
+                    s.name()
                 )));
             }
         }
@@ -39,10 +40,14 @@ impl World {
     }
 
     /// Loads `scans` (all `*_connectivity.json` files of the directory when `None`), sorted by
-    /// name, parsing files in parallel.
+    /// name whatever the order asked for, parsing files in parallel.
     pub fn load(dir: &Path, scans: Option<&[String]>) -> Result<Self> {
         let names: Vec<String> = match scans {
-            Some(list) => list.to_vec(),
+            Some(list) => {
+                let mut names = list.to_vec();
+                names.sort();
+                names
+            }
             None => {
                 let entries = std::fs::read_dir(dir).map_err(|source| CoreError::Io {
                     path: dir.to_path_buf(),
@@ -92,8 +97,13 @@ impl World {
             .ok_or_else(|| CoreError::UnknownScan(name.to_string()))
     }
 
+    /// The scans, sorted by name when loaded from a directory.
+    pub fn scans(&self) -> &[ScanGraph] {
+        &self.scans
+    }
+
     pub fn scan_names(&self) -> Vec<String> {
-        self.scans.iter().map(|s| s.name.clone()).collect()
+        self.scans.iter().map(|s| s.name().to_string()).collect()
     }
 
     /// Recomputes every scan's all-pairs distance matrix from its adjacency (scans and sources
@@ -102,7 +112,7 @@ impl World {
     pub fn recompute_all_pairs(&self) -> Vec<Vec<f64>> {
         self.scans
             .par_iter()
-            .map(|g| crate::shortest_paths::all_pairs(&g.adjacency))
+            .map(|g| crate::shortest_paths::all_pairs(&g.adjacency()))
             .collect()
     }
 
@@ -114,7 +124,7 @@ impl World {
             .scans
             .par_iter()
             .map(|g| {
-                crate::shortest_paths::all_pairs(&g.adjacency)
+                crate::shortest_paths::all_pairs(&g.adjacency())
                     .iter()
                     .filter(|d| d.is_finite())
                     .sum::<f64>()
@@ -232,13 +242,31 @@ mod tests {
         dir.write("s", &format!("[{}]", records.join(",")));
         let world = World::load(&dir.0, None).unwrap();
         let g = world.scan("s").unwrap();
-        assert_eq!(g.viewpoints, vec!["a", "b", "d"]);
+        assert_eq!(g.viewpoints(), vec!["a", "b", "d"]);
         assert_eq!(g.edges(), vec![(0, 2)]);
         assert_eq!(g.distance(0, 2), 1.0);
         assert!(g.distance(0, 1).is_infinite());
         assert!(g.is_walk(&[0, 2, 2, 0]));
         assert!(!g.is_walk(&[0, 1]));
         assert!(!g.is_walk(&[]));
+    }
+
+    #[test]
+    fn explicit_scan_lists_load_sorted() {
+        let dir = TempDir::new("sorted");
+        for (scan, n) in [("b", 2), ("a", 1), ("c", 3)] {
+            let flags = vec![false; n];
+            let records: Vec<String> = (0..n)
+                .map(|i| record(&format!("{scan}{i}"), [i as f64, 0.0, 0.0], true, &flags))
+                .collect();
+            dir.write(scan, &format!("[{}]", records.join(",")));
+        }
+        let asked = ["c", "a", "b"].map(String::from);
+        let world = World::load(&dir.0, Some(&asked)).unwrap();
+        assert_eq!(world.scan_names(), vec!["a", "b", "c"]);
+        for (scan, n) in [("a", 1), ("b", 2), ("c", 3)] {
+            assert_eq!(world.scan(scan).unwrap().len(), n);
+        }
     }
 
     #[test]

@@ -171,7 +171,7 @@ impl<'py> Ids<'py> {
                 let slot = *self.slot_of_graph.entry(key).or_insert_with(|| {
                     tables.push(
                         graph
-                            .viewpoints
+                            .viewpoints()
                             .iter()
                             .map(|v| PyString::new(py, v))
                             .collect(),

@@ -38,7 +38,7 @@ pub fn navigable(world: &CoreWorld, scan: &str, viewpoint: &str) -> PyResult<Vec
     Ok(navigation::navigable(graph, at)
         .into_iter()
         .map(|d| Navigable {
-            viewpoint: graph.viewpoints[d.neighbour].clone(),
+            viewpoint: graph.viewpoints()[d.neighbour].clone(),
             index: d.neighbour,
             heading: d.heading,
             elevation: d.elevation,
@@ -100,7 +100,7 @@ pub fn next_hops(
     Ok(queries
         .iter()
         .zip(moves)
-        .map(|(q, m)| world.scan(&q.scan).map(|g| g.viewpoints[m.next].clone()))
+        .map(|(q, m)| world.scan(&q.scan).map(|g| g.viewpoints()[m.next].clone()))
         .collect::<Result<_, _>>()
         .map_err(to_py)?)
 }

@@ -33,7 +33,7 @@ impl World {
 
     /// Included viewpoint ids of `scan` in index order (the row order of `distances`).
     fn viewpoints(&self, scan: &str) -> PyResult<Vec<String>> {
-        Ok(self.graph(scan)?.viewpoints.clone())
+        Ok(self.graph(scan)?.viewpoints().to_vec())
     }
 
     /// n x n geodesic distances in metres (`inf` where unreachable), as float64.
@@ -47,7 +47,7 @@ impl World {
     /// n x 3 pose translations (x, y, z; z up) in metres, as float64.
     fn positions<'py>(&self, py: Python<'py>, scan: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let graph = self.graph(scan)?;
-        let flat: Vec<f64> = graph.positions.iter().flatten().copied().collect();
+        let flat: Vec<f64> = graph.positions().iter().flatten().copied().collect();
         numpy::PyArray1::from_vec(py, flat).reshape([graph.len(), 3])
     }
 
@@ -88,14 +88,12 @@ impl World {
             graph.index_of(start).map_err(to_py)?,
             graph.index_of(goal).map_err(to_py)?,
         );
-        let path = graph.shortest_path(s, g).ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "scan '{scan}': '{goal}' is not reachable from '{start}'"
-            ))
-        })?;
+        let path = graph
+            .shortest_path(s, g)
+            .ok_or_else(|| to_py(graph.no_path(s, g)))?;
         Ok(path
             .into_iter()
-            .map(|i| graph.viewpoints[i].clone())
+            .map(|i| graph.viewpoints()[i].clone())
             .collect())
     }
 
@@ -150,16 +148,8 @@ impl World {
         Ok(graph.is_walk(&indices))
     }
 
-    /// Recomputes every scan's all-pairs shortest paths from the adjacency (scans and sources
-    /// in parallel, GIL released; stored matrices unchanged) and returns the sum of all finite
-    /// distances. Times the shortest-path work apart from JSON parsing, and cross-checks it.
-    fn all_pairs_checksum(&self, py: Python<'_>) -> f64 {
-        let inner = self.inner.clone();
-        py.detach(|| inner.all_pairs_checksum())
-    }
-
     fn __repr__(&self) -> String {
-        format!("World({} scans)", self.inner.scans.len())
+        format!("World({} scans)", self.inner.scans().len())
     }
 }
 
