@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 import tempfile
 import threading
-import time
 from pathlib import Path
 
 import pytest
@@ -220,58 +220,59 @@ def mine_the_trap(world) -> list:
                                     threads=1)
 
 
-def progress_while_running(call) -> float:
-    """Runs `call` in a worker thread while this thread spins a pure-Python loop; returns the
-    fraction of the milliseconds of the middle half of the call in which the loop advanced.
+# Longer than any test runs: CPython then never takes the GIL from a thread that holds it; a
+# thread only lets others run when it releases the GIL itself (a blocking wait, py.detach).
+NO_FORCED_SWITCH_S = 1000.0
 
-    Near 0 when the call holds the GIL: the loop only runs at the call's edges (CPython hands
-    the GIL over around them, every 5 ms), which the quarters cut off at either end exclude.
-    Counting stops once the worker has returned (the event is set only after the call)."""
-    ticks: set[int] = set()
-    window: dict[str, float] = {}
-    returned = threading.Event()
+
+def steps_during_calls(call, attempts: int) -> list[int]:
+    """Calls `call` up to `attempts` times in a worker thread while this thread counts steps of
+    a loop that needs the GIL (one step per 1 ms wait); returns, per call, the steps counted
+    between just before and just after it, stopping after the first call with any.
+
+    Deterministic when the call holds the GIL: with forced switches turned off, this thread
+    can only run while the worker waits or releases the GIL, and between reading the counter
+    before and after a call that holds it the worker does neither, so every entry is exactly
+    0 (whatever the machine's speed or load). A call that releases the GIL lets this thread
+    step for as long as the native work lasts, so one call in `attempts` with a step is all it
+    takes to pass; no clock decides anything."""
+    steps = 0
+    per_call: list[int] = []
+    finished = threading.Event()
 
     def work() -> None:
-        window["start"] = time.perf_counter()
-        call()
-        window["end"] = time.perf_counter()
-        returned.set()
+        for _ in range(attempts):
+            before = steps
+            call()
+            per_call.append(steps - before)
+            if per_call[-1] > 0:
+                break
+        finished.set()
 
-    worker = threading.Thread(target=work)
-    worker.start()
-    clock = time.perf_counter
-    while not returned.is_set():
-        ticks.add(int(clock() * 1000))
-    worker.join()
-    start, end = window["start"] * 1000, window["end"] * 1000
-    quarter = (end - start) / 4
-    low, high = math.ceil(start + quarter), math.floor(end - quarter)
-    assert high - low >= 20, f"the call took {end - start:.0f} ms, too short to judge"
-    return sum(low <= t < high for t in ticks) / (high - low)
-
-
-# The loop advances in about half of the milliseconds on 2 loaded cores with the GIL released,
-# and in none with it held.
-PROGRESS_WITH_THE_GIL_RELEASED = 0.2
+    switch_interval = sys.getswitchinterval()
+    sys.setswitchinterval(NO_FORCED_SWITCH_S)
+    try:
+        worker = threading.Thread(target=work)
+        worker.start()
+        while not finished.wait(0.001):  # the wait releases the GIL, so the worker can return
+            steps += 1
+        worker.join()
+    finally:
+        sys.setswitchinterval(switch_interval)
+    return per_call
 
 
 def test_mining_releases_the_gil(trap):
     assert mine_the_trap(trap) == []
-    progress = progress_while_running(lambda: mine_the_trap(trap))
-    assert progress >= PROGRESS_WITH_THE_GIL_RELEASED, progress
+    per_call = steps_during_calls(lambda: mine_the_trap(trap), attempts=10)
+    assert per_call[-1] > 0, per_call
 
 
-def test_the_gil_check_reports_a_call_that_holds_the_gil(trap):
+def test_the_gil_check_reports_a_call_that_holds_the_gil():
     # sum(range(n)) runs in C without releasing the GIL, like a binding that forgot to: the
-    # check must see no progress, or passing it would prove nothing. Sized to the mining call.
-    started = time.perf_counter()
-    mine_the_trap(trap)
-    mining = time.perf_counter() - started
-    started = time.perf_counter()
-    sum(range(10**6))
-    n = int(10**6 * mining / (time.perf_counter() - started))
-    progress = progress_while_running(lambda: sum(range(n)))
-    assert progress < PROGRESS_WITH_THE_GIL_RELEASED, progress
+    # check must count no step during any call, or passing it would prove nothing.
+    per_call = steps_during_calls(lambda: sum(range(10**6)), attempts=10)
+    assert per_call == [0] * 10
 
 
 # altr_core's cap on the negatives of one kind per positive (mining::MAX_NEGATIVES_PER_KIND).

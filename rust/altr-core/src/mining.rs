@@ -149,6 +149,11 @@ pub struct MinedNegatives<'w> {
     pub negatives: Vec<Negative>,
     /// Per positive, how many negatives of each kind came back (columns in `NegativeKind` order).
     pub counts: Vec<[usize; 3]>,
+    /// Expansions spent by all random-walk searches (see [`WalkScratch::expansions`]); the same
+    /// for any thread count, and at most `(min(rw, MAX_NEGATIVES_PER_KIND) + 2) *
+    /// WALK_SEARCH_BUDGET` per positive (one search per walk found, one failed search per
+    /// direction).
+    pub walk_expansions: u64,
     buffers: Vec<Vec<usize>>,
 }
 
@@ -199,6 +204,8 @@ struct ChunkOutput {
     substitutes: Vec<usize>,
     /// Walks and reorderings, each as long as its positive's reference, back to back.
     paths: Vec<usize>,
+    /// Random-walk search expansions spent on this chunk.
+    walk_expansions: u64,
 }
 
 /// Mines negatives for every positive `(scan, [viewpoint, ...])` (ids as `String` or `&str`,
@@ -272,6 +279,7 @@ fn mine_all(
         .par_chunks(POSITIVES_PER_CHUNK)
         .map_init(WalkScratch::default, |scratch, chunk| {
             let mut output = ChunkOutput::default();
+            let expansions_before = scratch.expansions();
             for &i in chunk {
                 let p = &resolved[i];
                 let walk_tables = tables.get(p.group);
@@ -285,6 +293,7 @@ fn mine_all(
                     &mut output,
                 );
             }
+            output.walk_expansions = scratch.expansions() - expansions_before;
             output
         })
         .collect()
@@ -343,6 +352,7 @@ fn assemble<'w>(resolved: &[Resolved<'w>], chunks: Vec<ChunkOutput>) -> MinedNeg
             });
         }
     }
+    let walk_expansions = chunks.iter().map(|c| c.walk_expansions).sum();
     let mut buffers = Vec::with_capacity(chunks.len() + 1);
     buffers.push(references);
     buffers.extend(chunks.into_iter().map(|c| c.paths));
@@ -350,6 +360,7 @@ fn assemble<'w>(resolved: &[Resolved<'w>], chunks: Vec<ChunkOutput>) -> MinedNeg
         graphs: resolved.iter().map(|p| p.graph).collect(),
         negatives,
         counts,
+        walk_expansions,
         buffers,
     }
 }

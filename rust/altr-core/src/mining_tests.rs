@@ -331,7 +331,7 @@ fn tiny_scans_give_fewer_negatives_not_violations() {
 }
 
 #[test]
-fn impossible_walks_terminate_quickly() {
+fn impossible_walks_are_pruned_before_any_expansion() {
     // A complete graph of 40 viewpoints all within 2 m: no viewpoint is ever 5 m away.
     let n = 40;
     let positions: Vec<[f64; 3]> = (0..n)
@@ -344,10 +344,11 @@ fn impossible_walks_terminate_quickly() {
     let positives: Vec<_> = (0..20)
         .map(|i| positive("dense", &(i..i + 12).collect::<Vec<_>>()))
         .collect();
-    let started = std::time::Instant::now();
     let mined = mine_negatives(&world, &positives, &MiningConfig::default(), None).unwrap();
     assert!(mined.counts.iter().all(|c| c[1] == 0));
-    assert!(started.elapsed().as_secs_f64() < 2.0);
+    // The hop-count pruning sees that no far viewpoint exists: not one viewpoint is ever
+    // pushed, so the work is independent of the millions of walks the graph has.
+    assert_eq!(mined.walk_expansions, 0);
 }
 
 #[test]
@@ -368,10 +369,18 @@ fn search_budget_bounds_hard_instances() {
         .collect();
     let world = world_of("bipartite", positions, &edges);
     let positives = vec![positive("bipartite", &[0, 8, 1, 9, 2, 10, 3, 11, 4]); 10];
-    let started = std::time::Instant::now();
-    let mined = mine_negatives(&world, &positives, &MiningConfig::default(), Some(1)).unwrap();
+    let config = MiningConfig::default();
+    let mined = mine_negatives(&world, &positives, &config, Some(1)).unwrap();
     assert!(mined.counts.iter().all(|c| c[1] == 0));
-    assert!(started.elapsed().as_secs_f64() < 2.0);
+    // Each positive searches both directions once, and each search stops exactly when the
+    // budget is spent (not earlier, which would mean the instance is not hard; not later,
+    // which would mean the budget does not bound it).
+    let budget = WALK_SEARCH_BUDGET as u64;
+    assert_eq!(mined.walk_expansions, 2 * budget * positives.len() as u64);
+    // The documented bound holds, and the count does not depend on the thread count.
+    assert!(mined.walk_expansions <= (config.rw as u64 + 2) * budget * positives.len() as u64);
+    let threaded = mine_negatives(&world, &positives, &config, Some(3)).unwrap();
+    assert_eq!(threaded.walk_expansions, mined.walk_expansions);
 }
 
 /// A path through every viewpoint of the w-wide grid, row by row, alternating direction.

@@ -187,6 +187,8 @@ pub struct WalkScratch {
     walk: Vec<usize>,
     /// Shuffled untried continuations per depth, consumed from the back.
     pending: Vec<Vec<usize>>,
+    /// Expansions made by every search with this scratch so far (never reset by `prepare`).
+    expansions: u64,
 }
 
 impl WalkScratch {
@@ -206,6 +208,13 @@ impl WalkScratch {
         if self.pending.len() < edges {
             self.pending.resize(edges, Vec::new());
         }
+    }
+
+    /// Viewpoints pushed onto a walk by all searches made with this scratch: the work count
+    /// that `WALK_SEARCH_BUDGET` bounds (at most that many per search), a deterministic measure
+    /// of the search work for tests, unlike a clock.
+    pub fn expansions(&self) -> u64 {
+        self.expansions
     }
 
     fn level(&self, k: usize) -> &[Block] {
@@ -304,6 +313,7 @@ impl WalkScratch {
         for &v in &self.walk {
             remove(&mut self.on_walk, v);
         }
+        self.expansions += (WALK_SEARCH_BUDGET - budget) as u64;
         result
     }
 
