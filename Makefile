@@ -29,6 +29,8 @@ run: setup
 test: setup test-rust test-python lint
 
 test-rust:
+	cargo fmt --all --check
+	cargo clippy --quiet --workspace --all-targets -- -D warnings
 	cargo test --release --quiet -p altr-core
 
 test-python:

@@ -131,7 +131,9 @@ pub fn score(
     if start != ref_start {
         return Err(CoreError::InvalidInput(format!(
             "scan '{}': the trajectory starts at '{}' but the reference path starts at '{}'",
-            graph.name(), graph.viewpoints()[start], graph.viewpoints()[ref_start]
+            graph.name(),
+            graph.viewpoints()[start],
+            graph.viewpoints()[ref_start]
         )));
     }
     let path_length = graph.path_length(trajectory)?;

@@ -491,7 +491,7 @@ mod tests {
                 let p = g.shortest_path(s, t).unwrap();
                 assert!(g.is_walk(&p) && p.len() <= 4);
                 assert!((g.path_length(&p).unwrap() - g.distance(s, t)).abs() < 1e-12);
-                let q = path_by_dijkstra(&g.adjacency(), s, t).unwrap();
+                let q = path_by_dijkstra(g.adjacency(), s, t).unwrap();
                 assert!((g.path_length(&q).unwrap() - g.distance(s, t)).abs() < 1e-12);
             }
         }
@@ -534,7 +534,11 @@ mod timing {
             let mut best = std::time::Duration::MAX;
             for _ in 0..30 {
                 let t = std::time::Instant::now();
-                let total: usize = world.scans().iter().map(|g| solve(&g.adjacency()).len()).sum();
+                let total: usize = world
+                    .scans()
+                    .iter()
+                    .map(|g| solve(g.adjacency()).len())
+                    .sum();
                 assert_eq!(total, 1_703_207);
                 best = best.min(t.elapsed());
             }

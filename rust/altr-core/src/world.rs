@@ -112,7 +112,7 @@ impl World {
     pub fn recompute_all_pairs(&self) -> Vec<Vec<f64>> {
         self.scans
             .par_iter()
-            .map(|g| crate::shortest_paths::all_pairs(&g.adjacency()))
+            .map(|g| crate::shortest_paths::all_pairs(g.adjacency()))
             .collect()
     }
 
@@ -124,7 +124,7 @@ impl World {
             .scans
             .par_iter()
             .map(|g| {
-                crate::shortest_paths::all_pairs(&g.adjacency())
+                crate::shortest_paths::all_pairs(g.adjacency())
                     .iter()
                     .filter(|d| d.is_finite())
                     .sum::<f64>()

@@ -36,7 +36,10 @@ create_exception!(
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("UnknownScanError", py.get_type::<UnknownScanError>())?;
-    m.add("UnknownViewpointError", py.get_type::<UnknownViewpointError>())?;
+    m.add(
+        "UnknownViewpointError",
+        py.get_type::<UnknownViewpointError>(),
+    )?;
     m.add("NotAnEdgeError", py.get_type::<NotAnEdgeError>())?;
     m.add("NoPathError", py.get_type::<NoPathError>())?;
     Ok(())

@@ -97,10 +97,10 @@ pub fn next_hops(
         .detach(|| navigation::teacher_moves(world, &queries))
         .map_err(to_py)?;
     // Both lookups succeeded inside teacher_moves, so the scans exist.
-    Ok(queries
+    queries
         .iter()
         .zip(moves)
         .map(|(q, m)| world.scan(&q.scan).map(|g| g.viewpoints()[m.next].clone()))
         .collect::<Result<_, _>>()
-        .map_err(to_py)?)
+        .map_err(to_py)
 }
