@@ -9,7 +9,7 @@ PY := $(ALTR_VENV)/bin/python
 REQ_HASH := $(shell sha256sum requirements.txt | cut -c1-16)
 STAMP := $(ALTR_VENV)/.altr-requirements-$(REQ_HASH)
 
-.PHONY: setup develop run test test-rust test-python lint bench
+.PHONY: setup develop run test test-rust test-python lint bench fuzz
 
 $(STAMP): requirements.txt
 	test -x $(PY) || python3 -m venv $(ALTR_VENV)
@@ -42,3 +42,20 @@ lint:
 
 bench: setup
 	$(PY) -m altr.bench core
+
+# Fuzzes the parsers of user files (rust/fuzz/, cargo-fuzz), FUZZ_SECONDS per target; not part
+# of `make test`. cargo fuzz needs nightly features: RUSTC_BOOTSTRAP=1 unlocks them on stable.
+# Crashes land in rust/fuzz/artifacts/<target>/; keep each as a regression input in
+# rust/altr-core/tests/fuzz_regressions/ once the parser refuses it.
+FUZZ_SECONDS ?= 120
+FUZZ_TARGETS := connectivity world_load
+
+fuzz:
+	command -v cargo-fuzz >/dev/null || cargo install --locked cargo-fuzz
+	for target in $(FUZZ_TARGETS); do \
+		mkdir -p rust/fuzz/corpus/$$target rust/fuzz/seeds/$$target && \
+		RUSTC_BOOTSTRAP=1 cargo fuzz run --fuzz-dir rust/fuzz -O $$target \
+			rust/fuzz/corpus/$$target rust/fuzz/seeds/$$target -- \
+			-max_total_time=$(FUZZ_SECONDS) -max_len=16384 -timeout=10 -rss_limit_mb=2048 \
+			|| exit 1; \
+	done

@@ -71,6 +71,10 @@ def test_scan_ids_that_are_paths_are_refused(tmp_path, scan):
             "viewpoint 'v1' has 1 unobstructed flags for 2",
         ),
         ([record(0, 2), record(1, 2, image_id="v0")], "viewpoint 'v0' appears twice"),
+        (
+            [record(0, 2), record(1, 2, pose=[1, 0, 0, 1e200] + [0] * 12)],
+            "viewpoints too far apart, the edge lengths overflow",
+        ),
         ([record(0, 1, pose=[1, 0, 0, "x"] + [0] * 12)], "malformed connectivity JSON"),
     ],
 )

@@ -48,6 +48,15 @@ impl ScanGraph {
                 )));
             }
         }
+        if let Some(i) = positions
+            .iter()
+            .position(|p| !p.iter().all(|c| c.is_finite()))
+        {
+            return Err(CoreError::InvalidInput(format!(
+                "scan '{name}': viewpoint '{}' has a non-finite position {:?}",
+                viewpoints[i], positions[i]
+            )));
+        }
         let mut adjacency: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
         for &(a, b) in edges {
             if a >= n || b >= n {
@@ -65,6 +74,15 @@ impl ScanGraph {
         for list in &mut adjacency {
             list.sort_by_key(|&(j, _)| j);
             list.dedup_by_key(|&mut (j, _)| j);
+        }
+        // Finite positions can still be so far apart that an edge, or a path of edges, is
+        // longer than an f64 holds: its distance would be `inf`, read as "unreachable" across
+        // an edge. Every path is at most the sum of all edges, so a finite sum rules it out.
+        let total: f64 = adjacency.iter().flatten().map(|&(_, w)| w).sum();
+        if !total.is_finite() {
+            return Err(CoreError::InvalidInput(format!(
+                "scan '{name}': viewpoints too far apart, the edge lengths overflow ({total} m)"
+            )));
         }
         let distances = shortest_paths::all_pairs(&adjacency);
         Ok(ScanGraph {
@@ -288,6 +306,17 @@ mod tests {
         ));
         let ids = vec!["a".to_string(), "b".to_string()];
         assert!(ScanGraph::from_parts("x", ids.clone(), vec![[0.0; 3]], &[]).is_err());
-        assert!(ScanGraph::from_parts("x", ids, vec![[0.0; 3]; 2], &[(0, 5)]).is_err());
+        assert!(ScanGraph::from_parts("x", ids.clone(), vec![[0.0; 3]; 2], &[(0, 5)]).is_err());
+        let nan = vec![[0.0; 3], [f64::NAN, 0.0, 0.0]];
+        let err = ScanGraph::from_parts("x", ids.clone(), nan, &[]).unwrap_err();
+        assert!(
+            err.to_string().contains("'b' has a non-finite position"),
+            "{err}"
+        );
+        // finite positions, but an edge longer than an f64: refused, not "unreachable"
+        let far = vec![[0.0; 3], [1e200, 0.0, 0.0]];
+        let err = ScanGraph::from_parts("x", ids.clone(), far.clone(), &[(0, 1)]).unwrap_err();
+        assert!(err.to_string().contains("too far apart"), "{err}");
+        assert!(ScanGraph::from_parts("x", ids, far, &[]).is_ok()); // no edge, no length
     }
 }

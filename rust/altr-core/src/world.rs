@@ -137,16 +137,22 @@ impl World {
 /// Parses one connectivity file with the official graph rule: nodes are the included
 /// viewpoints, and i-j is an edge when either endpoint lists the other as unobstructed.
 pub fn load_scan(path: &Path, scan: &str) -> Result<ScanGraph> {
-    let malformed = |message: String| CoreError::Malformed {
-        path: PathBuf::from(path),
-        message,
-    };
     let text = std::fs::read_to_string(path).map_err(|source| CoreError::Io {
         path: path.to_path_buf(),
         source,
     })?;
+    parse_scan(path, scan, &text)
+}
+
+/// Parses the text of one connectivity file (see [`load_scan`]); `path` only names the file
+/// in errors. Separate from the reading so that the parser can be fuzzed in memory.
+pub fn parse_scan(path: &Path, scan: &str, text: &str) -> Result<ScanGraph> {
+    let malformed = |message: String| CoreError::Malformed {
+        path: PathBuf::from(path),
+        message,
+    };
     let records: Vec<ConnectivityRecord> =
-        serde_json::from_str(&text).map_err(|e| malformed(e.to_string()))?;
+        serde_json::from_str(text).map_err(|e| malformed(e.to_string()))?;
     let n_all = records.len();
     let mut new_index = vec![usize::MAX; n_all];
     let mut viewpoints = Vec::new();
