@@ -1,5 +1,9 @@
 //! One scan's navigation graph: included viewpoints, undirected weighted edges and the
 //! all-pairs geodesic distance matrix.
+//!
+//! The fields are private and read through accessors: the distance matrix is computed once
+//! from the adjacency, so a graph that could be edited in place would answer with stale
+//! distances.
 
 use crate::error::{CoreError, Result};
 use crate::shortest_paths;
@@ -7,13 +11,10 @@ use std::collections::HashMap;
 
 #[derive(Debug, Clone)]
 pub struct ScanGraph {
-    pub name: String,
-    /// Viewpoint ids in index order (the order of the connectivity file, included only).
-    pub viewpoints: Vec<String>,
-    /// Pose translations (x, y, z) in metres, z up.
-    pub positions: Vec<[f64; 3]>,
-    /// Neighbours of each viewpoint with the edge length, sorted by neighbour index.
-    pub adjacency: Vec<Vec<(usize, f64)>>,
+    name: String,
+    viewpoints: Vec<String>,
+    positions: Vec<[f64; 3]>,
+    adjacency: Vec<Vec<(usize, f64)>>,
     index: HashMap<String, usize>,
     /// Row-major n x n geodesic distances, `inf` when unreachable.
     distances: Vec<f64>,
@@ -47,6 +48,15 @@ impl ScanGraph {
                 )));
             }
         }
+        if let Some(i) = positions
+            .iter()
+            .position(|p| !p.iter().all(|c| c.is_finite()))
+        {
+            return Err(CoreError::InvalidInput(format!(
+                "scan '{name}': viewpoint '{}' has a non-finite position {:?}",
+                viewpoints[i], positions[i]
+            )));
+        }
         let mut adjacency: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
         for &(a, b) in edges {
             if a >= n || b >= n {
@@ -65,6 +75,15 @@ impl ScanGraph {
             list.sort_by_key(|&(j, _)| j);
             list.dedup_by_key(|&mut (j, _)| j);
         }
+        // Finite positions can still be so far apart that an edge, or a path of edges, is
+        // longer than an f64 holds: its distance would be `inf`, read as "unreachable" across
+        // an edge. Every path is at most the sum of all edges, so a finite sum rules it out.
+        let total: f64 = adjacency.iter().flatten().map(|&(_, w)| w).sum();
+        if !total.is_finite() {
+            return Err(CoreError::InvalidInput(format!(
+                "scan '{name}': viewpoints too far apart, the edge lengths overflow ({total} m)"
+            )));
+        }
         let distances = shortest_paths::all_pairs(&adjacency);
         Ok(ScanGraph {
             name: name.to_string(),
@@ -74,6 +93,44 @@ impl ScanGraph {
             index,
             distances,
         })
+    }
+
+    /// The scan id.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Viewpoint ids in index order (the order of the connectivity file, included only).
+    pub fn viewpoints(&self) -> &[String] {
+        &self.viewpoints
+    }
+
+    /// Pose translations (x, y, z) in metres, z up, in index order.
+    pub fn positions(&self) -> &[[f64; 3]] {
+        &self.positions
+    }
+
+    /// Neighbours of each viewpoint with the edge length, sorted by neighbour index.
+    pub fn adjacency(&self) -> &[Vec<(usize, f64)>] {
+        &self.adjacency
+    }
+
+    /// `NotAnEdge` for the move `from` -> `to`, naming the scan and both viewpoints.
+    pub fn not_an_edge(&self, from: usize, to: usize) -> CoreError {
+        CoreError::NotAnEdge {
+            scan: self.name.clone(),
+            from: self.viewpoints[from].clone(),
+            to: self.viewpoints[to].clone(),
+        }
+    }
+
+    /// `NoPath` from `from` to `to`, naming the scan and both viewpoints.
+    pub fn no_path(&self, from: usize, to: usize) -> CoreError {
+        CoreError::NoPath {
+            scan: self.name.clone(),
+            from: self.viewpoints[from].clone(),
+            to: self.viewpoints[to].clone(),
+        }
     }
 
     pub fn len(&self) -> usize {
@@ -189,11 +246,9 @@ impl ScanGraph {
             if a == b {
                 continue;
             }
-            total += self.edge_length(a, b).ok_or_else(|| CoreError::NotAnEdge {
-                scan: self.name.clone(),
-                from: self.viewpoints[a].clone(),
-                to: self.viewpoints[b].clone(),
-            })?;
+            total += self
+                .edge_length(a, b)
+                .ok_or_else(|| self.not_an_edge(a, b))?;
         }
         Ok(total)
     }
@@ -251,6 +306,17 @@ mod tests {
         ));
         let ids = vec!["a".to_string(), "b".to_string()];
         assert!(ScanGraph::from_parts("x", ids.clone(), vec![[0.0; 3]], &[]).is_err());
-        assert!(ScanGraph::from_parts("x", ids, vec![[0.0; 3]; 2], &[(0, 5)]).is_err());
+        assert!(ScanGraph::from_parts("x", ids.clone(), vec![[0.0; 3]; 2], &[(0, 5)]).is_err());
+        let nan = vec![[0.0; 3], [f64::NAN, 0.0, 0.0]];
+        let err = ScanGraph::from_parts("x", ids.clone(), nan, &[]).unwrap_err();
+        assert!(
+            err.to_string().contains("'b' has a non-finite position"),
+            "{err}"
+        );
+        // finite positions, but an edge longer than an f64: refused, not "unreachable"
+        let far = vec![[0.0; 3], [1e200, 0.0, 0.0]];
+        let err = ScanGraph::from_parts("x", ids.clone(), far.clone(), &[(0, 1)]).unwrap_err();
+        assert!(err.to_string().contains("too far apart"), "{err}");
+        assert!(ScanGraph::from_parts("x", ids, far, &[]).is_ok()); // no edge, no length
     }
 }

@@ -38,7 +38,7 @@ pub fn navigable(world: &CoreWorld, scan: &str, viewpoint: &str) -> PyResult<Vec
     Ok(navigation::navigable(graph, at)
         .into_iter()
         .map(|d| Navigable {
-            viewpoint: graph.viewpoints[d.neighbour].clone(),
+            viewpoint: graph.viewpoints()[d.neighbour].clone(),
             index: d.neighbour,
             heading: d.heading,
             elevation: d.elevation,
@@ -97,10 +97,10 @@ pub fn next_hops(
         .detach(|| navigation::teacher_moves(world, &queries))
         .map_err(to_py)?;
     // Both lookups succeeded inside teacher_moves, so the scans exist.
-    Ok(queries
+    queries
         .iter()
         .zip(moves)
-        .map(|(q, m)| world.scan(&q.scan).map(|g| g.viewpoints[m.next].clone()))
+        .map(|(q, m)| world.scan(&q.scan).map(|g| g.viewpoints()[m.next].clone()))
         .collect::<Result<_, _>>()
-        .map_err(to_py)?)
+        .map_err(to_py)
 }
