@@ -2,6 +2,7 @@
 negative mining, rewards and R2R metrics. See `_native.pyi` for the typed API."""
 
 from altr_core._native import (
+    Candidates,
     MinedNegativeArrays,
     Navigable,
     World,
@@ -13,6 +14,7 @@ from altr_core._native import (
 )
 
 __all__ = [
+    "Candidates",
     "MinedNegativeArrays",
     "Navigable",
     "World",

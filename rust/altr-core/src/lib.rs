@@ -17,6 +17,7 @@
 //! assert_eq!(g.shortest_path(0, 2).unwrap(), vec![0, 1, 2]);
 //! ```
 
+pub mod candidates;
 pub mod error;
 pub mod graph;
 pub mod metrics;

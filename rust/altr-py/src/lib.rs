@@ -1,5 +1,6 @@
 //! Thin pyo3 layer over `altr-core`: converts types, releases the GIL, maps errors.
 
+mod candidates;
 mod errors;
 mod metrics;
 mod mining;
@@ -14,6 +15,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<world::World>()?;
     m.add_function(wrap_pyfunction!(world::load_world, m)?)?;
     m.add_class::<navigation::Navigable>()?;
+    m.add_class::<candidates::Candidates>()?;
     m.add_function(wrap_pyfunction!(metrics::episode_metrics, m)?)?;
     m.add_function(wrap_pyfunction!(rewards::step_rewards, m)?)?;
     m.add_function(wrap_pyfunction!(mining::mine_negatives, m)?)?;

@@ -104,6 +104,20 @@ impl World {
         navigation::navigable(&self.inner, scan, viewpoint)
     }
 
+    /// Batched candidates of B agents (see `Candidates`): the navigable directions from
+    /// each `viewpoints[b]` of `scans[b]`, headings relative to `headings[b]` (radians).
+    /// Unknown scans / viewpoints raise KeyError and non-finite headings ValueError, naming
+    /// the agent; ragged inputs raise ValueError.
+    fn candidates(
+        &self,
+        py: Python<'_>,
+        scans: Vec<String>,
+        viewpoints: Vec<String>,
+        headings: Vec<f64>,
+    ) -> PyResult<crate::candidates::Candidates> {
+        crate::candidates::candidates(py, &self.inner, scans, viewpoints, headings)
+    }
+
     /// Batched teacher: for each (scan, viewpoint, goal), the position in
     /// `navigable(scan, viewpoint)` of the next hop of a shortest path to the goal, or -1 when
     /// the viewpoint is the goal (stop). int64 array; unreachable goals raise ValueError.
