@@ -132,3 +132,11 @@ def test_reset_rejects_bad_episodes(tmp_path):
         env.rewards()
     with pytest.raises(ValueError, match="max_steps"):
         PanoramicEnv(world, ZeroTable(world), max_steps=0)
+
+
+def test_success_is_the_distance_to_the_goal(tmp_path):
+    world = star_world(tmp_path)
+    env = PanoramicEnv(world, ZeroTable(world))
+    env.reset([Episode("1_0", "star", "v1", 0.0, "v4"), Episode("2_0", "star", "v2", 0.0, "v2")])
+    np.testing.assert_allclose(env.final_distances(), [4.0, 0.0])
+    assert env.success().tolist() == [False, True]

@@ -118,6 +118,7 @@ class PanoramicEnv:
         self.success_distance = success_distance
         self.episodes: list[Episode] = []
         self._viewpoints: dict[str, list[str]] = {}
+        self._distances: dict[str, np.ndarray] = {}
 
     def _ids(self, scan: str) -> list[str]:
         if scan not in self._viewpoints:
@@ -152,8 +153,13 @@ class PanoramicEnv:
         self.n_actions = np.zeros(len(episodes), dtype=np.int64)
         return self._observe()
 
+    def candidates(self, scans: list[str], viewpoints: list[str], headings: list[float]):
+        """The batched candidate lookup (`altr_core.World.candidates`; the benchmark swaps in a
+        pure-Python one to measure what the native call saves)."""
+        return self.world.candidates(scans, viewpoints, headings)
+
     def _observe(self) -> Observation:
-        cand = self.world.candidates(self.scans, self.here, self.heading.tolist())
+        cand = self.candidates(self.scans, self.here, self.heading.tolist())
         self._cand = cand
         mask = cand.mask
         orient = np.empty((*mask.shape, 4), dtype=np.float32)
@@ -223,6 +229,21 @@ class PanoramicEnv:
         elevation], ...]} (heading = the agent's heading on arrival, elevation 0)."""
         return [{"instr_id": e.instr_id, "trajectory": [[vp, h, 0.0] for vp, h in zip(p, hs, strict=True)]}
                 for e, p, hs in zip(self.episodes, self.paths, self.headings, strict=True)]
+
+    def final_distances(self) -> np.ndarray:
+        """(B,) geodesic distance in metres from each agent's current viewpoint to its goal."""
+        if self.goals is None:
+            raise ValueError("distances to the goal need goals (this batch has none: the test split?)")
+        out = np.empty(len(self.episodes))
+        for b, (scan, goal) in enumerate(zip(self.scans, self.goals, strict=True)):
+            if scan not in self._distances:
+                self._distances[scan] = self.world.distances(scan)
+            out[b] = self._distances[scan][self.index[b], self.world.index_of(scan, goal)]
+        return out
+
+    def success(self) -> np.ndarray:
+        """(B,) bool: the agent stands within `success_distance` of its goal."""
+        return self.final_distances() <= self.success_distance
 
     def rewards(self) -> np.ndarray:
         """(B, longest number of actions) float64 Eq. 14 rewards aligned with the actions each

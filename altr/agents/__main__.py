@@ -1,0 +1,101 @@
+"""python -m altr.agents train --agent sf|rcm --warm-start none|language|visual|both [--pretrained RUN_DIR]
+--scale S --data-dir D --out RUN [--steps N] [--seed S] [--device cpu|cuda] [--set key=value ...]
+
+python -m altr.agents evaluate RUN --split val_seen|val_unseen|test --data-dir D --results FILE
+
+`train` runs single-process or one process per rank under torchrun and prints the result
+JSON (without the history) on rank 0. `evaluate` decodes greedily (one trajectory per
+instruction), writes FILE in the official results format and prints the metrics JSON of
+altr.eval; for `test` (no goals) FILE is the leaderboard submission and there is no score."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+
+from altr.agents.config import AGENTS, PRESETS, WARM_STARTS, AgentConfig
+from altr.data.locate import DATA_DIR_HELP, data_dir_argument, resolve_data_dir
+
+
+def _parse_value(text: str):
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        return text
+
+
+def _train(args, parser) -> int:
+    from altr.agents.trainer import train
+
+    overrides: dict = {}
+    for item in args.set:
+        key, sep, value = item.partition("=")
+        if not sep:
+            parser.error(f"--set expects KEY=VALUE, got {item!r}")
+        overrides[key] = _parse_value(value)
+    named = {"agent": args.agent, "warm_start": args.warm_start, "pretrained": args.pretrained,
+             "data_dir": str(resolve_data_dir(args.data_dir)), "out_dir": args.out, "steps": args.steps,
+             "seed": args.seed, "device": args.device}
+    overrides.update({k: v for k, v in named.items() if v is not None})
+    if args.config:
+        if args.scale:
+            parser.error("give either --config or --scale")
+        cfg = AgentConfig.from_dict({**AgentConfig.from_json(args.config).to_dict(), **overrides})
+    else:
+        cfg = AgentConfig.preset(args.scale or "default", **overrides)
+    result = train(cfg)
+    if int(os.environ.get("RANK", "0")) == 0:
+        print(json.dumps({"out_dir": str(result.out_dir), "val_metrics": result.val_metrics,
+                          "wall_s": result.wall_s, "config": cfg.to_dict(), "evals": result.evals}, indent=1))
+    return 0
+
+
+def _evaluate(args) -> int:
+    from altr.agents.evaluate import evaluate_split
+
+    metrics = evaluate_split(args.run, args.split, resolve_data_dir(args.data_dir), args.results, device=args.device)
+    if metrics is None:
+        print(f"wrote the {args.split} submission file {args.results} (official results format); the test split "
+              "has no goals, so there is no score: submit it to the R2R leaderboard")
+    else:
+        print(json.dumps({"split": args.split, "results": str(args.results), **metrics}, indent=1))
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m altr.agents", description=__doc__.split("\n\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    t = sub.add_parser("train", help="train a Speaker-Follower or RCM agent")
+    t.add_argument("--agent", choices=AGENTS, required=True)
+    t.add_argument("--warm-start", choices=WARM_STARTS, default="none")
+    t.add_argument("--pretrained", help="pre-training run directory (its encoders/) for --warm-start")
+    t.add_argument("--scale", choices=sorted(PRESETS))
+    t.add_argument("--config", help="JSON file of AgentConfig fields (unknown keys are an error)")
+    t.add_argument("--data-dir", type=data_dir_argument, required=True, help=DATA_DIR_HELP)
+    t.add_argument("--out", required=True)
+    t.add_argument("--steps", type=int)
+    t.add_argument("--seed", type=int)
+    t.add_argument("--device")
+    t.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="any other field")
+    e = sub.add_parser("evaluate", help="greedy decoding of a split into an official results file")
+    e.add_argument("run", help="the agent run directory (its checkpoint.pt)")
+    e.add_argument("--split", required=True)
+    e.add_argument("--data-dir", type=data_dir_argument, required=True, help=DATA_DIR_HELP)
+    e.add_argument("--results", required=True)
+    e.add_argument("--device", default="cpu")
+    args = parser.parse_args(argv)
+    try:
+        if args.command == "train":
+            if args.warm_start != "none" and not args.pretrained:
+                parser.error(f"--warm-start {args.warm_start} needs --pretrained RUN_DIR")
+            return _train(args, parser)
+        return _evaluate(args)
+    except (ValueError, FileNotFoundError, KeyError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

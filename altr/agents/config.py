@@ -1,0 +1,198 @@
+"""`AgentConfig`: the one flat, typed configuration of navigation-agent training, and its
+scale presets.
+
+Choices the paper leaves open (Sec. 5.2 / 6.1), stated once here:
+- Step limit `max_steps` = 20 panoramic moves (R2R paths have 4-6 hops; the limit only
+  stops agents that wander).
+- RCM: gamma = 0.9; entropy bonus 0.01 x the mean policy entropy; value (baseline) loss
+  weight 0.5; advantage R_t - b_t not normalised. Behaviour cloning first (`bc_warmup_steps`
+  batches), then each policy-gradient batch is preceded by K behaviour-cloning batches with
+  K = floor(bc_k0 * bc_k_decay ** n) after n policy-gradient batches (exponential decay, so
+  training becomes pure policy gradient: with bc_k0 = 4 and decay 0.9 after 14 PG batches).
+  Behaviour cloning is teacher forcing along the shortest path (the demonstrations).
+- SF: student forcing: every action is sampled from the policy and the loss is the
+  cross-entropy against the teacher's action at the visited state.
+- Learning rates: `lr` for every parameter that is not warm-started and `lr_pretrained` for
+  the warm-started encoders (the paper: 1e-4 without pre-training, 1e-5 with; we read
+  "1e-5 if warm-started" as applying to the pre-trained parts, the new layers keeping 1e-4).
+  Decay by `lr_decay` every `lr_decay_every` steps (paper: 0.5 every 0.2 M steps; 0 = never).
+- When an encoder is warm-started its sizes (and, for the visual encoder, its feature
+  normalisation and move input) come from the pre-training run's encoders.json, not from
+  this config; the vocabulary too, for the language encoder.
+
+Presets: "paper" has the paper's sizes and optimisers (batch size and steps are ours).
+"smoke" and "default" deviate on purpose, as pre-training's small presets do: Adam with lr
+1e-3 for both agents (momentum SGD at 1e-4 does not leave the random policy within the few
+hundred steps a test can afford), small towers, few steps.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any
+
+AGENTS = ("sf", "rcm")
+WARM_STARTS = ("none", "language", "visual", "both")
+OPTIMIZERS = ("sgd", "adam")
+MOVE_INPUTS = ("next", "none")
+NON_SEMANTIC = ("progress", "resume", "out_dir", "data_dir", "pretrained")
+
+
+@dataclass
+class AgentConfig:
+    agent: str = "rcm"
+    warm_start: str = "none"
+    pretrained: str = ""  # a pre-training run directory (its encoders/) or an encoders directory
+    data_dir: str = ""
+    out_dir: str = ""
+    scale: str = "default"
+    # Inputs
+    feature_source: str = "objects"
+    feature_path: str = ""
+    feature_norm: str = "per_dim"  # "per_dim", "global" or "none" (as pre-training)
+    prefetch_mb: float = 1024.0
+    max_tokens: int = 80
+    max_train_instructions: int = 0  # 0 = all
+    # Model sizes (ignored for warm-started encoders, see the module docstring)
+    embed_dim: int = 300
+    text_hidden: int = 256
+    text_layers: int = 2
+    text_out: int = 512
+    visual_hidden: int = 512
+    visual_layers: int = 2
+    attn_dim: int = 128
+    move_input: str = "next"
+    view_dropout: float = 0.0
+    proj_dim: int = 128
+    value_hidden: int = 128
+    # Environment
+    max_steps: int = 20
+    # Optimisation
+    batch_size: int = 64
+    steps: int = 1_000_000
+    optimizer: str = "adam"
+    lr: float = 1e-4
+    lr_pretrained: float = 1e-5
+    momentum: float = 0.9
+    lr_decay: float = 0.5
+    lr_decay_every: int = 200_000  # 0 = never
+    grad_clip: float = 5.0
+    # RCM
+    gamma: float = 0.9
+    entropy_coef: float = 0.01
+    value_coef: float = 0.5
+    bc_warmup_steps: int = 0
+    bc_k0: float = 4.0
+    bc_k_decay: float = 0.9
+    # Validation
+    val_splits: tuple[str, ...] = ("val_seen", "val_unseen")
+    val_max_instructions: int = 0  # 0 = all
+    eval_every: int = 0
+    # Run
+    seed: int = 0
+    threads: int = 1
+    device: str = "cpu"
+    checkpoint_every: int = 1000
+    log_every: int = 10
+    resume: bool = True
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        if isinstance(self.val_splits, str):
+            self.val_splits = tuple(v for v in self.val_splits.split(",") if v)
+        self.val_splits = tuple(self.val_splits)
+        for name, allowed in (("agent", AGENTS), ("warm_start", WARM_STARTS), ("optimizer", OPTIMIZERS),
+                              ("move_input", MOVE_INPUTS), ("feature_norm", ("per_dim", "global", "none"))):
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"AgentConfig.{name} must be one of {allowed}, got {getattr(self, name)!r}")
+        if self.warm_start != "none" and not self.pretrained:
+            raise ValueError(f"AgentConfig: warm_start={self.warm_start!r} needs `pretrained` (a pre-training run)")
+        for name in ("batch_size", "steps", "max_steps", "log_every", "checkpoint_every"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"AgentConfig.{name} must be at least 1, got {getattr(self, name)}")
+        if not 0.0 <= self.gamma <= 1.0:
+            raise ValueError(f"AgentConfig.gamma must lie in [0, 1], got {self.gamma}")
+        if not 0.0 < self.bc_k_decay <= 1.0 or self.bc_k0 < 0:
+            raise ValueError("AgentConfig: bc_k0 must be >= 0 and bc_k_decay in (0, 1]")
+
+    def warm_language(self) -> bool:
+        return self.warm_start in ("language", "both")
+
+    def warm_visual(self) -> bool:
+        return self.warm_start in ("visual", "both")
+
+    def to_dict(self) -> dict[str, Any]:
+        out = dataclasses.asdict(self)
+        out["val_splits"] = list(self.val_splits)
+        return out
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> AgentConfig:
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"unknown AgentConfig keys: {unknown}")
+        return cls(**data)
+
+    @classmethod
+    def from_json(cls, path: str | Path) -> AgentConfig:
+        path = Path(path)
+        try:
+            data = json.loads(path.read_text())
+        except FileNotFoundError:
+            raise FileNotFoundError(f"{path}: config file not found") from None
+        except json.JSONDecodeError as err:
+            raise ValueError(f"{path}: malformed JSON ({err})") from None
+        if not isinstance(data, dict):
+            raise ValueError(f"{path}: a config must be a JSON object")
+        return cls.from_dict(data)
+
+    @classmethod
+    def preset(cls, scale: str, **overrides: Any) -> AgentConfig:
+        if scale not in PRESETS:
+            raise ValueError(f"unknown scale {scale!r}; choose from {sorted(PRESETS)}")
+        agent = overrides.get("agent", "rcm")
+        return cls.from_dict({**PRESETS[scale], **AGENT_PRESETS.get((scale, agent), {}), "scale": scale,
+                              **overrides})
+
+
+_SMALL = dict(embed_dim=300, text_hidden=64, text_layers=1, text_out=64, visual_hidden=64, visual_layers=1,
+              attn_dim=32, proj_dim=32, value_hidden=32, optimizer="adam", lr=3e-3, lr_pretrained=3e-4,
+              lr_decay_every=0)
+
+PRESETS: dict[str, dict[str, Any]] = {
+    # Seconds on one CPU core: tiny towers, a short run, few validation instructions.
+    "smoke": dict(_SMALL, batch_size=16, steps=60, max_steps=10, checkpoint_every=30, log_every=10,
+                  val_max_instructions=60, bc_warmup_steps=30, bc_k0=3.0, bc_k_decay=0.95),
+    # One table row on the embedded default world in a few CPU minutes.
+    "default": dict(_SMALL, text_hidden=64, text_layers=2, text_out=128, visual_hidden=128, visual_layers=2,
+                    attn_dim=64, proj_dim=64, batch_size=32, steps=1500, checkpoint_every=250, log_every=25,
+                    bc_warmup_steps=300),
+    # The real data on 2 CPU cores: the sizes of pre-training's "real" preset (so its encoders
+    # warm-start), grounded object features, about 2 epochs of the 14k train instructions.
+    "real": dict(_SMALL, text_hidden=64, text_layers=2, text_out=128, visual_hidden=128, visual_layers=2,
+                 attn_dim=64, proj_dim=64, batch_size=32, steps=1000, checkpoint_every=250, log_every=25,
+                 feature_source="grounded", feature_norm="global", view_dropout=0.3, bc_warmup_steps=300,
+                 lr=1e-4, lr_pretrained=1e-5),
+    # The paper's sizes and optimisers (Sec. 6.1); batch size and step count are ours.
+    "paper": dict(batch_size=64, steps=1_000_000, lr=1e-4, lr_pretrained=1e-5, lr_decay=0.5,
+                  lr_decay_every=200_000, checkpoint_every=5000, log_every=100, feature_source="grounded",
+                  feature_norm="global", bc_warmup_steps=10_000),
+}
+
+# Per-agent differences within a scale: SF uses momentum SGD at the paper scale.
+AGENT_PRESETS: dict[tuple[str, str], dict[str, Any]] = {
+    ("paper", "sf"): dict(optimizer="sgd", momentum=0.9),
+}
+
+
+def _defaults_are_valid() -> None:
+    for scale in PRESETS:
+        for agent in AGENTS:
+            AgentConfig.preset(scale, agent=agent)
+
+
+_defaults_are_valid()

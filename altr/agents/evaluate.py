@@ -1,0 +1,52 @@
+"""Evaluating a trained agent on a split: greedy decoding, one trajectory per instruction, no
+beam search and no exploration of the evaluated houses; the official results format."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from altr.agents.config import AgentConfig
+from altr.agents.env import PanoramicEnv
+from altr.agents.navigator import Navigator, NavigatorConfig
+from altr.agents.trainer import CHECKPOINT_FORMAT, AgentData, greedy_trajectories
+from altr.training import read_checkpoint
+
+
+def load_agent(run_dir: str | Path, device: str = "cpu") -> tuple[Navigator, AgentConfig, Any]:
+    """The navigator of a finished (or checkpointed) agent run, its config and vocabulary."""
+    from altr.data import Vocab, view_orientations
+
+    state = read_checkpoint(run_dir, CHECKPOINT_FORMAT, "altr agent")
+    cfg = AgentConfig.from_dict(state["config"])
+    model = Navigator(NavigatorConfig.from_dict(state["navigator_config"]), view_orientations())
+    model.load_state_dict(state["model"])
+    return model.to(device), cfg, Vocab(state["vocab"])
+
+
+def evaluate_split(run_dir: str | Path, split: str, data_dir: str | Path, results: str | Path, *,
+                   device: str = "cpu") -> dict[str, float] | None:
+    """Write the results file of `split` and return its metrics (None for the test split,
+    which has no goals: the file is the leaderboard submission)."""
+    from altr.data import DataDir, FeatureTable
+    from altr.eval import evaluate_results_file
+
+    model, cfg, vocab = load_agent(run_dir, device)
+    data = DataDir(data_dir)
+    instructions = data.instructions(split)
+    if not instructions:
+        raise ValueError(f"{data}: split {split!r} has no instructions")
+    table = FeatureTable(data.features(cfg.feature_source, cfg.feature_path or None), data.world,
+                         sorted(data.scans(split)), cfg.prefetch_mb)
+    agent_data = AgentData(data, vocab, table, PanoramicEnv(data.world, table, max_steps=cfg.max_steps))
+    with torch.no_grad():
+        trajectories = greedy_trajectories(model, agent_data, instructions, cfg, with_goals=split != "test")
+    out = Path(results)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(trajectories))
+    if split == "test":
+        return None
+    return evaluate_results_file(out, split, data.root, world=data.world)

@@ -1,0 +1,365 @@
+"""The two agents' trainers as `TrainingTask`s of the shared runtime (`altr.training`), and
+the navigator's construction with warm start. Speaker-Follower and RCM share everything but
+the learning rule of a step (`sf_step` / `rcm_bc_step` / `rcm_pg_step`, each a few lines over
+a rollout record; the rules are in altr.agents.losses).
+
+Data stream: epoch e visits the train instructions in the order of a permutation drawn from
+numpy's PCG64 seeded with (seed, e); a step takes the next `batch_size` instructions (the
+last incomplete batch is dropped); under DDP rank r takes items r, r + world, ... of the
+global batch. Randomness: before step s torch's global generator is seeded with
+(seed, s, rank) (view dropout) and actions are sampled from a torch.Generator seeded with the
+same number, so a resumed run draws what the uninterrupted one would have, without saving
+generator state. Model initialisation comes from a generator seeded by `seed`.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from altr.agents.config import NON_SEMANTIC, AgentConfig
+from altr.agents.env import Episode, PanoramicEnv
+from altr.agents.losses import discounted_returns, imitation_loss, reinforce_losses
+from altr.agents.navigator import Navigator, NavigatorConfig
+from altr.agents.rollout import Rollout, rollout
+from altr.data.orientation import MOVE_DIM
+from altr.models import LanguageEncoderConfig, VisualEncoderConfig, load_encoders
+from altr.training import Distributed, LoopSpec, TrainingTask, run_loop, torch_threads
+
+CHECKPOINT_FORMAT = "altr-agent/1"
+RESULT_NAME = "result.json"
+
+
+def encoders_dir(pretrained: str | Path) -> Path:
+    """The encoders directory of a pre-training run directory (its `encoders/`), or the
+    directory itself if it holds encoders.json."""
+    root = Path(pretrained)
+    if (root / "encoders.json").is_file():
+        return root
+    if (root / "encoders" / "encoders.json").is_file():
+        return root / "encoders"
+    raise FileNotFoundError(f"{root}: neither a pre-training run (encoders/encoders.json) nor an encoders directory")
+
+
+def step_seed(cfg: AgentConfig, step: int, rank: int) -> int:
+    return (cfg.seed * 1_000_003 + step) * 1_009 + rank
+
+
+def rcm_phase(cfg: AgentConfig, step: int, pg_done: int, bc_since_pg: int) -> str:
+    """"bc" or "pg" for step `step` (0-based) of RCM, given the policy-gradient batches done
+    and the behaviour-cloning batches since the last one (see AgentConfig's docstring)."""
+    if step < cfg.bc_warmup_steps:
+        return "bc"
+    k = int(np.floor(cfg.bc_k0 * cfg.bc_k_decay ** pg_done))
+    return "bc" if bc_since_pg < k else "pg"
+
+
+def build_navigator(cfg: AgentConfig, vocab_size: int, feature_dim: int, orientations: np.ndarray,
+                    word_vectors: np.ndarray | None) -> Navigator:
+    lang = LanguageEncoderConfig(vocab_size=vocab_size, embed_dim=cfg.embed_dim, hidden=cfg.text_hidden,
+                                 layers=cfg.text_layers, out_dim=cfg.text_out)
+    vis = VisualEncoderConfig(feature_dim=feature_dim, hidden=cfg.visual_hidden, layers=cfg.visual_layers,
+                              attn_dim=cfg.attn_dim, move_dim=0 if cfg.move_input == "none" else MOVE_DIM,
+                              view_dropout=cfg.view_dropout)
+    return navigator_with(cfg, lang, vis, orientations, word_vectors)
+
+
+def navigator_with(cfg: AgentConfig, lang: LanguageEncoderConfig, vis: VisualEncoderConfig,
+                   orientations: np.ndarray, word_vectors: np.ndarray | None) -> Navigator:
+    ncfg = NavigatorConfig(language=lang, visual=vis, proj_dim=cfg.proj_dim, value_hidden=cfg.value_hidden)
+    return Navigator(ncfg, orientations, generator=torch.Generator().manual_seed(cfg.seed), word_vectors=word_vectors)
+
+
+@dataclass
+class AgentData:
+    """What training and evaluation read: data dir, vocabulary, features and environment."""
+
+    data: Any
+    vocab: Any
+    table: Any
+    env: PanoramicEnv
+
+
+def encode(vocab, texts: Sequence[str], max_tokens: int) -> tuple[torch.Tensor, torch.Tensor]:
+    ids = [vocab.encode(t, max_tokens) or [vocab.unk_id] for t in texts]
+    length = max(len(i) for i in ids)
+    tokens = torch.zeros(len(ids), length, dtype=torch.int64)
+    for b, row in enumerate(ids):
+        tokens[b, : len(row)] = torch.as_tensor(row)
+    return tokens, torch.as_tensor([len(i) for i in ids], dtype=torch.int64)
+
+
+class AgentTask(TrainingTask):
+    """The hooks of Speaker-Follower and RCM training for `altr.training.run_loop`."""
+
+    model: Navigator
+
+    def __init__(self, cfg: AgentConfig, dist: Distributed):
+        self.cfg = cfg
+        self.dist = dist
+
+    # ------------------------------------------------------------------ build
+    def build(self, saved: Mapping[str, Any] | None) -> None:
+        from altr.data import DataDir, FeatureTable, Vocab, resolve_data_dir, view_orientations
+
+        cfg = self.cfg
+        data = DataDir(resolve_data_dir(cfg.data_dir))
+        warm = load_encoders(encoders_dir(cfg.pretrained)) if cfg.warm_start != "none" else None
+        if warm is not None and cfg.warm_visual() and warm.meta.get("feature_source", cfg.feature_source) != cfg.feature_source:
+            raise ValueError(f"{cfg.pretrained}: the visual encoder was pre-trained on {warm.meta['feature_source']!r} "
+                             f"features, this agent reads {cfg.feature_source!r} (set feature_source)")
+        if saved:
+            vocab = Vocab(saved["vocab"])
+        elif warm is not None and cfg.warm_language():
+            vocab = Vocab(warm.vocab_tokens)
+        else:
+            vocab = data.vocab()
+        self.train_instr = data.instructions("train")
+        if cfg.max_train_instructions:
+            self.train_instr = self.train_instr[: cfg.max_train_instructions]
+        if len(self.train_instr) < cfg.batch_size:
+            raise ValueError(f"{data}: {len(self.train_instr)} train instructions, fewer than one batch of {cfg.batch_size}")
+        store = data.features(cfg.feature_source, cfg.feature_path or None)
+        scans = {i.scan for i in self.train_instr} | {s for split in cfg.val_splits for s in data.scans(split)}
+        table = FeatureTable(store, data.world, sorted(scans), cfg.prefetch_mb)
+        self.agent_data = AgentData(data, vocab, table, PanoramicEnv(data.world, table, max_steps=cfg.max_steps))
+
+        if saved:
+            ncfg = NavigatorConfig.from_dict(saved["navigator_config"])
+            model = Navigator(ncfg, view_orientations(), generator=torch.Generator().manual_seed(cfg.seed))
+        else:
+            model = self._fresh_model(data, vocab, table, warm, view_orientations())
+        pretrained_params = set()
+        if cfg.warm_language():
+            pretrained_params |= {id(p) for p in model.language.parameters()}
+        if cfg.warm_visual():
+            pretrained_params |= {id(p) for p in model.visual.parameters()}
+        model.to(self.dist.device)
+        new = [p for p in model.parameters() if id(p) not in pretrained_params]
+        old = [p for p in model.parameters() if id(p) in pretrained_params]
+        groups = [{"params": new, "lr": cfg.lr}] + ([{"params": old, "lr": cfg.lr_pretrained}] if old else [])
+        if cfg.optimizer == "sgd":
+            optimizer: torch.optim.Optimizer = torch.optim.SGD(groups, lr=cfg.lr, momentum=cfg.momentum)
+        else:
+            optimizer = torch.optim.Adam(groups, lr=cfg.lr)
+        every = cfg.lr_decay_every or cfg.steps + 1
+        scheduler = torch.optim.lr_scheduler.StepLR(optimizer, step_size=every, gamma=cfg.lr_decay)
+        self.epoch, self.next_batch, self.pg_done, self.bc_since_pg = 0, 0, 0, 0
+        if saved:
+            model.load_state_dict(saved["model"])
+            optimizer.load_state_dict(saved["optimizer"])
+            scheduler.load_state_dict(saved["scheduler"])
+            self.epoch, self.next_batch = saved["epoch"], saved["next_batch"]
+            self.pg_done, self.bc_since_pg = saved["pg_done"], saved["bc_since_pg"]
+        self.model, self.optimizer, self.scheduler, self.vocab = model, optimizer, scheduler, vocab
+        self.trained = self.dist.wrap(model, find_unused_parameters=True)
+        self.step = int(saved["step"]) if saved else 0
+        self.order = self._order()
+        self.val_instr = {split: self._val(data, split) for split in cfg.val_splits} if self.dist.is_main else {}
+        model.train()
+
+    def _fresh_model(self, data, vocab, table, warm, orientations) -> Navigator:
+        from altr.pretrain.trainer import feature_normalisation
+
+        cfg = self.cfg
+        vectors = None
+        if not cfg.warm_language():
+            try:
+                vectors = data.word_vectors(vocab, dim=cfg.embed_dim)[0]
+            except FileNotFoundError:
+                vectors = None  # no GloVe in this data dir: random embeddings (seeded)
+        model = build_navigator(cfg, len(vocab), table.dim, orientations, vectors)
+        if warm is not None:
+            lang = warm.language.cfg if cfg.warm_language() else model.cfg.language
+            vis = warm.visual.cfg if cfg.warm_visual() else model.cfg.visual
+            if vis.feature_dim != table.dim:
+                raise ValueError(f"{cfg.pretrained}: visual encoder reads {vis.feature_dim}-d features, "
+                                 f"{cfg.feature_source!r} has {table.dim}")
+            if (lang, vis) != (model.cfg.language, model.cfg.visual):
+                model = navigator_with(cfg, lang, vis, orientations, vectors if not cfg.warm_language() else None)
+            # Strict key checks: a mismatched checkpoint fails loudly.
+            if cfg.warm_language():
+                model.language.load_state_dict(warm.language.state_dict(), strict=True)
+            if cfg.warm_visual():
+                model.visual.load_state_dict(warm.visual.state_dict(), strict=True)
+        if not cfg.warm_visual():
+            norm = feature_normalisation(table, data.world, sorted({i.scan for i in self.train_instr}), cfg.feature_norm)
+            if norm is not None:
+                model.visual.set_feature_normalisation(*norm)
+        return model
+
+    def _val(self, data, split: str) -> list:
+        instr = data.instructions(split)
+        return instr[: self.cfg.val_max_instructions] if self.cfg.val_max_instructions else instr
+
+    def _order(self) -> np.ndarray:
+        rng = np.random.Generator(np.random.PCG64([self.cfg.seed, self.epoch]))
+        return rng.permutation(len(self.train_instr))
+
+    def state_dict(self) -> dict[str, Any]:
+        return {"navigator_config": self.model.cfg.to_dict(), "vocab": list(self.vocab.tokens),
+                "epoch": self.epoch, "next_batch": self.next_batch, "pg_done": self.pg_done,
+                "bc_since_pg": self.bc_since_pg, "model": self.model.state_dict(),
+                "optimizer": self.optimizer.state_dict(), "scheduler": self.scheduler.state_dict(),
+                "agent": self.cfg.agent, "warm_start": self.cfg.warm_start}
+
+    # ------------------------------------------------------------------ one step
+    def _batch(self) -> list:
+        per = self.cfg.batch_size
+        chosen = self.dist.shard(self.order[self.next_batch * per : (self.next_batch + 1) * per])
+        self.next_batch += 1
+        if self.next_batch >= len(self.train_instr) // per:
+            self.epoch, self.next_batch = self.epoch + 1, 0
+            self.order = self._order()
+        return [self.train_instr[i] for i in chosen]
+
+    def train_step(self) -> dict[str, float]:
+        cfg = self.cfg
+        t0 = time.perf_counter()
+        instr = self._batch()
+        seed = step_seed(cfg, self.step, self.dist.rank)
+        torch.manual_seed(seed)
+        generator = torch.Generator().manual_seed(seed)
+        tokens, lengths = encode(self.vocab, [i.text for i in instr], cfg.max_tokens)
+        tokens, lengths = tokens.to(self.dist.device), lengths.to(self.dist.device)
+        episodes = [Episode.from_instruction(i) for i in instr]
+        env = self.agent_data.env
+        if cfg.agent == "sf":
+            phase = "sf"
+        else:
+            phase = rcm_phase(cfg, self.step, self.pg_done, self.bc_since_pg)
+        mode = "teacher" if phase == "bc" else "sample"
+        record = rollout(self.model, env, episodes, tokens, lengths, mode, generator=generator)
+        rewards = torch.as_tensor(env.rewards(), dtype=torch.float32, device=self.dist.device)
+        pad = record.mask.shape[1] - rewards.shape[1]
+        if pad > 0:
+            rewards = torch.nn.functional.pad(rewards, (0, pad))
+        losses = self._losses(phase, record, rewards)
+        self.optimizer.zero_grad(set_to_none=True)
+        losses["loss"].backward()
+        if self.dist.world > 1:  # the navigator's rollout is not a DDP forward: average by hand
+            for p in self.model.parameters():
+                if p.grad is not None:
+                    torch.distributed.all_reduce(p.grad)
+                    p.grad /= self.dist.world
+        if cfg.grad_clip > 0:  # the baseline apart: its regression of metre-sized returns must not shrink the policy's step
+            value_params = set(map(id, self.model.value.parameters()))
+            torch.nn.utils.clip_grad_norm_([p for p in self.model.parameters() if id(p) not in value_params], cfg.grad_clip)
+            torch.nn.utils.clip_grad_norm_(self.model.value.parameters(), cfg.grad_clip)
+        self.optimizer.step()
+        self.scheduler.step()
+        if phase == "pg":
+            self.pg_done, self.bc_since_pg = self.pg_done + 1, 0
+        elif phase == "bc" and self.step >= cfg.bc_warmup_steps:
+            self.bc_since_pg += 1
+        self.step += 1
+        elapsed = time.perf_counter() - t0
+        success = float(env.success().mean())
+        return {"loss": float(losses["loss"].detach()), "reward": float(rewards.sum(1).mean()),
+                "success": success, "episodes": float(len(instr) * self.dist.world), "step_s": elapsed,
+                "env_s": record.env_s, "pg": 1.0 if phase == "pg" else 0.0}
+
+    def _losses(self, phase: str, record: Rollout, rewards: torch.Tensor) -> dict[str, torch.Tensor]:
+        cfg = self.cfg
+        assert record.teacher is not None
+        if phase in ("sf", "bc"):
+            return {"loss": imitation_loss(record.logits, record.teacher, record.mask)}
+        returns = discounted_returns(rewards, record.mask, cfg.gamma)
+        parts = reinforce_losses(record.log_probs, record.entropy, record.values, returns, record.mask)
+        return {"loss": parts["policy"] + cfg.value_coef * parts["value"] - cfg.entropy_coef * parts["entropy"]}
+
+    def scalar_names(self) -> list[str]:
+        return ["epoch", "lr", "loss", "reward", "success", "pg_fraction", "episodes_per_s", "env_share"]
+
+    def log_entry(self, totals: dict[str, float], n: int, dist: Distributed) -> dict[str, float]:
+        loss, reward, success, pg = dist.mean([totals[k] / n for k in ("loss", "reward", "success", "pg")])
+        return {"epoch": self.epoch, "lr": float(self.scheduler.get_last_lr()[0]), "loss": loss, "reward": reward,
+                "success": success, "pg_fraction": pg,
+                "episodes_per_s": totals["episodes"] / totals["step_s"] if totals["step_s"] > 0 else 0.0,
+                "env_share": totals["env_s"] / totals["step_s"] if totals["step_s"] > 0 else 0.0}
+
+    def progress_postfix(self, entry: Mapping[str, float]) -> dict[str, str]:
+        return {"reward": f"{entry['reward']:.2f}", "SR": f"{100 * entry['success']:.0f}",
+                "eps_s": f"{entry['episodes_per_s']:.0f}"}
+
+    # ------------------------------------------------------------------ validation
+    def metric_names(self) -> list[str]:
+        return [f"{split}/{key}" for split in self.cfg.val_splits for key in ("SR", "SPL", "NE")]
+
+    def evaluate(self) -> dict[str, float]:
+        out = {}
+        for split, instr in self.val_instr.items():
+            metrics = greedy_metrics(self.model, self.agent_data, instr, self.cfg)
+            out.update({f"{split}/{k}": metrics[k] for k in ("SR", "SPL", "NE")})
+        return out
+
+    def finish(self, state: Mapping[str, Any], out_dir: Path) -> None:
+        summary = {k: state[k] for k in ("config", "git_revision", "seed", "step", "wall_s", "val_metrics", "evals")}
+        (out_dir / RESULT_NAME).write_text(json.dumps(summary, indent=1))
+
+
+@torch.no_grad()
+def greedy_trajectories(model: Navigator, agent_data: AgentData, instructions: Sequence, cfg: AgentConfig, *,
+                        with_goals: bool = True, batch_size: int = 64) -> list[dict]:
+    """Greedy decoding, one trajectory per instruction, in the official results format."""
+    was_training = model.training
+    model.eval()
+    device = next(model.parameters()).device
+    out: list[dict] = []
+    try:
+        for start in range(0, len(instructions), batch_size):
+            chunk = instructions[start : start + batch_size]
+            tokens, lengths = encode(agent_data.vocab, [i.text for i in chunk], cfg.max_tokens)
+            episodes = [Episode.from_instruction(i, with_goal=with_goals) for i in chunk]
+            rollout(model, agent_data.env, episodes, tokens.to(device), lengths.to(device), "greedy")
+            out.extend(agent_data.env.trajectories())
+    finally:
+        model.train(was_training)
+    return out
+
+
+def greedy_metrics(model: Navigator, agent_data: AgentData, instructions: Sequence, cfg: AgentConfig) -> dict[str, float]:
+    from altr.eval import evaluate
+
+    trajectories = greedy_trajectories(model, agent_data, instructions, cfg)
+    return evaluate(agent_data.data.world, instructions, [t["trajectory"] for t in trajectories])
+
+
+@dataclass
+class AgentResult:
+    out_dir: Path
+    history: list[dict[str, Any]]
+    val_metrics: dict[str, float]
+    wall_s: float
+    config: AgentConfig
+    evals: list[dict[str, Any]] = field(default_factory=list)
+
+
+def loop_spec(cfg: AgentConfig) -> LoopSpec:
+    return LoopSpec(out_dir=Path(cfg.out_dir), steps=cfg.steps, seed=cfg.seed, config=cfg.to_dict(),
+                    checkpoint_format=CHECKPOINT_FORMAT, log_every=cfg.log_every, eval_every=cfg.eval_every,
+                    checkpoint_every=cfg.checkpoint_every, resume=cfg.resume, progress=cfg.progress,
+                    name=f"agent-{cfg.agent}", metrics_key="val_metrics", non_semantic=NON_SEMANTIC)
+
+
+def train(cfg: AgentConfig, *, stop_at_step: int | None = None) -> AgentResult:
+    """Train (or resume, or return the finished run in cfg.out_dir) and validate."""
+    if not cfg.out_dir or not cfg.data_dir:
+        raise ValueError("AgentConfig: data_dir and out_dir must be set")
+    with torch_threads(cfg.threads):
+        dist = Distributed(cfg.device)
+        try:
+            dist.check_divisible(cfg.batch_size, "batch_size")
+            state = run_loop(AgentTask(cfg, dist), loop_spec(cfg), dist, stop_at_step=stop_at_step)
+        finally:
+            dist.close()
+    return AgentResult(out_dir=Path(cfg.out_dir), history=list(state["history"]),
+                       val_metrics=dict(state["val_metrics"]), wall_s=float(state["wall_s"]), config=cfg,
+                       evals=list(state["evals"]))

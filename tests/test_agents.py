@@ -1,0 +1,193 @@
+"""Navigation agents: learning rules on hand-made rollouts, the RCM schedule, warm start,
+bit-exact resume, smoke-scale SF and RCM training against the random agent, and the
+evaluate command."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from altr.agents.config import AgentConfig
+from altr.agents.env import PanoramicEnv
+from altr.agents.losses import discounted_returns, imitation_loss, reinforce_losses
+from altr.agents.navigator import move_inputs
+from altr.agents.random_agent import random_trajectories
+from altr.agents.trainer import AgentTask, rcm_phase, train
+from altr.data import DataDir, FeatureTable
+from altr.eval import evaluate, evaluate_results_file
+from altr.models import (
+    LanguageEncoder,
+    LanguageEncoderConfig,
+    VisualEncoder,
+    VisualEncoderConfig,
+    save_encoders,
+)
+from altr.training import Distributed, read_checkpoint, weights_digest
+
+
+def test_discounted_returns_on_a_hand_made_rollout():
+    rewards = torch.tensor([[1.0, 2.0, 4.0, 9.0], [3.0, 5.0, 0.0, 0.0]])
+    mask = torch.tensor([[True, True, True, False], [True, True, False, False]])
+    got = discounted_returns(rewards, mask, 0.5)
+    torch.testing.assert_close(got, torch.tensor([[1 + 1 + 1.0, 2 + 2.0, 4.0, 0.0], [5.5, 5.0, 0.0, 0.0]]))
+    with pytest.raises(ValueError, match="gamma"):
+        discounted_returns(rewards, mask, 1.5)
+
+
+def test_reinforce_pushes_up_actions_with_positive_advantage():
+    logit = torch.zeros(1, 1, 2, requires_grad=True)
+    log_p = torch.log_softmax(logit, -1)[..., 0]  # action 0 taken
+    parts = reinforce_losses(log_p, torch.zeros(1, 1), torch.tensor([[0.5]]), torch.tensor([[2.0]]),
+                             torch.tensor([[True]]))
+    parts["policy"].backward()
+    assert logit.grad[0, 0, 0] < 0 < logit.grad[0, 0, 1]  # descent raises logit 0
+    assert parts["value"].item() == pytest.approx(1.5**2)
+
+
+def test_imitation_loss_ignores_steps_that_did_not_act():
+    logits = torch.tensor([[[0.0, math.log(3.0)], [5.0, -5.0]]])
+    loss = imitation_loss(logits, torch.tensor([[1, 1]]), torch.tensor([[True, False]]))
+    assert loss.item() == pytest.approx(-math.log(0.75))
+
+
+def test_move_inputs_follow_the_pretraining_convention():
+    orient = np.array([[[0.0, 1.0, 0.5, 0.9], [1.0, 0.0, 0.0, 1.0]]], dtype=np.float32).repeat(2, 0)
+    got = move_inputs(np.array([1, -1]), orient)
+    np.testing.assert_array_equal(got, [[1, 0, 0, 0], [0, 0, 0, 1]])
+
+
+def test_rcm_schedule_decays_the_behaviour_cloning_batches():
+    cfg = AgentConfig(bc_warmup_steps=2, bc_k0=2.0, bc_k_decay=0.5)
+    phases, pg, since = [], 0, 0
+    for step in range(9):
+        phase = rcm_phase(cfg, step, pg, since)
+        phases.append(phase)
+        if phase == "pg":
+            pg, since = pg + 1, 0
+        elif step >= cfg.bc_warmup_steps:
+            since += 1
+    # warm-up, then K = 2, 1, 0, 0 ... behaviour-cloning batches before each PG batch
+    assert phases == ["bc", "bc", "bc", "bc", "pg", "bc", "pg", "pg", "pg"]
+
+
+def smoke_cfg(smoke_data_dir, out, **overrides) -> AgentConfig:
+    overrides.setdefault("val_splits", ("val_unseen",))
+    return AgentConfig.preset("smoke", data_dir=str(smoke_data_dir), out_dir=str(out), progress=False, **overrides)
+
+
+def random_sr(smoke_data_dir, split: str, n: int, max_steps: int) -> float:
+    """The random agent's SR on the same instructions, averaged over 3 seeds."""
+    data = DataDir(smoke_data_dir)
+    instr = data.instructions(split)[:n]
+    table = FeatureTable(data.features("objects"), data.world, sorted(data.scans(split)), 1024)
+    env = PanoramicEnv(data.world, table, max_steps=max_steps)
+    return float(np.mean([evaluate(data.world, instr, [t["trajectory"] for t in random_trajectories(env, instr, seed=s)])["SR"]
+                          for s in range(3)]))
+
+
+BOTH = ("val_seen", "val_unseen")
+
+
+@pytest.fixture(scope="module")
+def sf_run(smoke_data_dir, tmp_path_factory):
+    out = tmp_path_factory.mktemp("sf")
+    return train(smoke_cfg(smoke_data_dir, out, agent="sf", val_splits=BOTH))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("agent", ["sf", "rcm"])
+def test_smoke_training_beats_the_random_agent(agent, smoke_data_dir, sf_run, tmp_path):
+    result = sf_run if agent == "sf" else train(smoke_cfg(smoke_data_dir, tmp_path, agent="rcm", val_splits=BOTH))
+    cfg = result.config
+    # SR over the first 60 instructions of both validation splits, the random agent's the same way
+    floor = np.mean([random_sr(smoke_data_dir, split, cfg.val_max_instructions, cfg.max_steps) for split in BOTH])
+    trained = np.mean([result.val_metrics[f"{split}/SR"] for split in BOTH])
+    assert trained > floor + 2.0, (result.val_metrics, floor)
+    assert {"reward", "success", "episodes_per_s", "env_share"} <= set(result.history[-1])
+    if agent == "rcm":
+        assert 0 < result.history[-1]["pg_fraction"] < 1  # interleaved behaviour cloning and PG
+
+
+@pytest.mark.slow
+def test_evaluate_writes_a_results_file_that_altr_eval_scores(sf_run, smoke_data_dir, tmp_path, capsys):
+    from altr.agents.__main__ import main
+
+    results = tmp_path / "val_unseen.json"
+    assert main(["evaluate", str(sf_run.out_dir), "--split", "val_unseen", "--data-dir", str(smoke_data_dir),
+                 "--results", str(results)]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    items = json.loads(results.read_text())
+    assert len(items) == len(DataDir(smoke_data_dir).instructions("val_unseen"))
+    assert all(len(step) == 3 for item in items for step in item["trajectory"])
+    assert printed["SR"] == pytest.approx(evaluate_results_file(results, "val_unseen", smoke_data_dir)["SR"])
+    test_file = tmp_path / "test.json"
+    assert main(["evaluate", str(sf_run.out_dir), "--split", "test", "--data-dir", str(smoke_data_dir),
+                 "--results", str(test_file)]) == 0
+    assert "no score" in capsys.readouterr().out
+    assert len(json.loads(test_file.read_text())) == len(DataDir(smoke_data_dir).instructions("test"))
+
+
+@pytest.mark.parametrize("agent", ["sf", "rcm"])
+def test_resume_is_bit_exact(agent, smoke_data_dir, tmp_path):
+    tiny = dict(agent=agent, steps=6, checkpoint_every=3, log_every=3, bc_warmup_steps=2, bc_k0=1.0,
+                val_max_instructions=4, batch_size=4)
+    whole = train(smoke_cfg(smoke_data_dir, tmp_path / "whole", **tiny))
+    from altr.training import TrainingStopped
+
+    with pytest.raises(TrainingStopped):
+        train(smoke_cfg(smoke_data_dir, tmp_path / "split", **tiny), stop_at_step=3)
+    resumed = train(smoke_cfg(smoke_data_dir, tmp_path / "split", **tiny))
+    timing = {"episodes_per_s", "env_share"}  # wall-clock scalars differ; everything else must not
+    strip = lambda history: [{k: v for k, v in h.items() if k not in timing} for h in history]  # noqa: E731
+    assert strip(resumed.history) == strip(whole.history) and resumed.val_metrics == whole.val_metrics
+    a = read_checkpoint(tmp_path / "whole", "altr-agent/1")["model"]
+    b = read_checkpoint(tmp_path / "split", "altr-agent/1")["model"]
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    if agent == "rcm":
+        assert any(h["pg_fraction"] > 0 for h in whole.history)
+
+
+def fake_encoders(smoke_data_dir, directory, feature_dim=None):
+    data = DataDir(smoke_data_dir)
+    vocab = data.vocab()
+    dim = feature_dim or data.features("objects").dim
+    gen = torch.Generator().manual_seed(7)
+    language = LanguageEncoder(LanguageEncoderConfig(vocab_size=len(vocab), embed_dim=300, hidden=16, layers=1,
+                                                     out_dim=24), generator=gen)
+    from altr.data import view_orientations
+
+    visual = VisualEncoder(VisualEncoderConfig(feature_dim=dim, hidden=20, layers=1, attn_dim=8, move_dim=4),
+                           view_orientations(), generator=gen)
+    save_encoders(language, visual, list(vocab.tokens), directory / "encoders", feature_source="objects")
+    return language, visual
+
+
+@pytest.mark.parametrize("warm", ["language", "visual", "both"])
+def test_warm_start_loads_the_pretrained_encoders(warm, smoke_data_dir, tmp_path):
+    language, visual = fake_encoders(smoke_data_dir, tmp_path / "pre")
+    cfg = smoke_cfg(smoke_data_dir, tmp_path / "run", warm_start=warm, pretrained=str(tmp_path / "pre"),
+                    val_max_instructions=2)
+    task = AgentTask(cfg, Distributed("cpu"))
+    task.build(None)
+    same_language = weights_digest(task.model.language) == weights_digest(language)
+    same_visual = weights_digest(task.model.visual) == weights_digest(visual)
+    assert same_language == (warm in ("language", "both")) and same_visual == (warm in ("visual", "both"))
+    lrs = sorted(g["lr"] for g in task.optimizer.param_groups)
+    assert lrs == [cfg.lr_pretrained, cfg.lr]
+    task.train_step()  # the mixed-size navigator runs
+
+
+def test_warm_start_refuses_mismatched_encoders(smoke_data_dir, tmp_path):
+    fake_encoders(smoke_data_dir, tmp_path / "pre", feature_dim=3)
+    cfg = smoke_cfg(smoke_data_dir, tmp_path / "run", warm_start="visual", pretrained=str(tmp_path / "pre"))
+    with pytest.raises(ValueError, match="visual encoder reads 3-d features"):
+        AgentTask(cfg, Distributed("cpu")).build(None)
+    with pytest.raises(FileNotFoundError, match="neither a pre-training run"):
+        AgentTask(smoke_cfg(smoke_data_dir, tmp_path / "r2", warm_start="both", pretrained=str(tmp_path)),
+                  Distributed("cpu")).build(None)
+    with pytest.raises(ValueError, match="needs `pretrained`"):
+        smoke_cfg(smoke_data_dir, tmp_path, warm_start="both")
