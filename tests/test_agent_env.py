@@ -140,3 +140,18 @@ def test_success_is_the_distance_to_the_goal(tmp_path):
     env.reset([Episode("1_0", "star", "v1", 0.0, "v4"), Episode("2_0", "star", "v2", 0.0, "v2")])
     np.testing.assert_allclose(env.final_distances(), [4.0, 0.0])
     assert env.success().tolist() == [False, True]
+
+
+def test_the_benchmarks_python_lookup_equals_the_native_one(real_world):
+    from altr.bench.agents import PythonCandidatesEnv
+
+    rng = np.random.default_rng(11)
+    scans = [s for s in real_world.scans[::4] for _ in range(3)]
+    vps = [real_world.viewpoints(s)[int(rng.integers(len(real_world.viewpoints(s))))] for s in scans]
+    headings = rng.uniform(0, 2 * math.pi, len(scans)).tolist()
+    native = real_world.candidates(scans, vps, headings)
+    python = PythonCandidatesEnv(real_world, ZeroTable(real_world)).candidates(scans, vps, headings)
+    for key in ("index", "view_index", "mask"):
+        np.testing.assert_array_equal(getattr(python, key), getattr(native, key))
+    for key in ("heading", "absolute_heading", "elevation", "distance"):
+        np.testing.assert_allclose(getattr(python, key), getattr(native, key), atol=1e-9)

@@ -191,3 +191,21 @@ def test_warm_start_refuses_mismatched_encoders(smoke_data_dir, tmp_path):
                   Distributed("cpu")).build(None)
     with pytest.raises(ValueError, match="needs `pretrained`"):
         smoke_cfg(smoke_data_dir, tmp_path, warm_start="both")
+
+
+def test_train_command_runs_and_refuses_bad_arguments(smoke_data_dir, tmp_path, capsys):
+    from altr.agents.__main__ import main
+
+    out = tmp_path / "run"
+    assert main(["train", "--agent", "rcm", "--scale", "smoke", "--data-dir", str(smoke_data_dir), "--out", str(out),
+                 "--steps", "2", "--set", "batch_size=4", "--set", "val_max_instructions=3",
+                 "--set", "progress=false"]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    assert printed["config"]["agent"] == "rcm" and "val_unseen/SR" in printed["val_metrics"]
+    assert (out / "checkpoint.pt").is_file() and (out / "scalars.csv").is_file()
+    with pytest.raises(SystemExit):
+        main(["train", "--agent", "sf", "--warm-start", "both", "--data-dir", str(smoke_data_dir), "--out", str(out)])
+    assert "needs --pretrained" in capsys.readouterr().err
+    assert main(["train", "--agent", "sf", "--scale", "smoke", "--data-dir", str(smoke_data_dir), "--out",
+                 str(tmp_path / "x"), "--set", "no_such_key=1"]) == 2
+    assert "unknown AgentConfig keys" in capsys.readouterr().err

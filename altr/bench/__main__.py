@@ -7,6 +7,7 @@ import sys
 
 # name -> module with `main(argv: list[str]) -> int`; add a benchmark with one line here.
 BENCHMARKS = {
+    "agents": "altr.bench.agents",
     "core": "altr.bench.core",
     "mining": "altr.bench.mining",
     "train": "altr.bench.train",

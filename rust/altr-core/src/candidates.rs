@@ -24,7 +24,6 @@
 use crate::error::{CoreError, Result};
 use crate::navigation::navigable;
 use crate::world::World;
-use rayon::prelude::*;
 use std::f64::consts::{PI, TAU};
 
 /// Where one agent stands and which way it faces (radians, from +y clockwise).
@@ -67,12 +66,13 @@ pub fn relative_heading(heading: f64, reference: f64) -> f64 {
     d
 }
 
-/// Candidates of every query, looked up in parallel; the first failing query in order (an
-/// unknown scan or viewpoint, a non-finite heading) decides the error, labelled with its
-/// position in the batch.
+/// Candidates of every query; the first failing query in order (an unknown scan or viewpoint,
+/// a non-finite heading) decides the error, labelled with its position in the batch. The work
+/// per agent is a handful of neighbours, so the batch runs on the calling thread: waking a
+/// thread pool costs more than the lookups (measured by `python -m altr.bench agents`).
 pub fn batch_candidates(world: &World, queries: &[CandidateQuery]) -> Result<CandidateArrays> {
     let per_agent: Vec<Result<Vec<crate::navigation::Navigable>>> = queries
-        .par_iter()
+        .iter()
         .enumerate()
         .map(|(b, q)| {
             let inner = || -> Result<_> {
