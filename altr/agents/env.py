@@ -75,31 +75,36 @@ class Observation:
 
 
 class FeatureLookup:
-    """(scan, viewpoint index) -> (36, D) features, through a `FeatureTable` (one array gather
-    when the table is in memory)."""
+    """(scan, viewpoint index) -> (36, D) features, through a `FeatureTable`: with the table in
+    memory, one array gather per step (each scan's table rows are laid end to end once, so an
+    agent's row is `base[scan] + viewpoint index`)."""
 
     def __init__(self, table, world: altr_core.World):
         self.table = table
         self.world = world
         self.dim = int(table.dim)
-        self._rows: dict[str, np.ndarray] = {}
+        self._base: dict[str, int] = {}
+        self._rows = np.zeros(0, dtype=np.int64)
 
-    def rows(self, scan: str) -> np.ndarray:
-        if scan not in self._rows:
+    def base(self, scan: str) -> int:
+        """Offset of `scan`'s viewpoints in the concatenated row table."""
+        if scan not in self._base:
             vps = self.world.viewpoints(scan)
             if self.table.array is not None:
                 missing = [vp for vp in vps if (scan, vp) not in self.table.index]
                 if missing:
                     raise KeyError(f"no features for viewpoint {missing[0]!r} of scan {scan!r}")
-                self._rows[scan] = np.array([self.table.index[(scan, vp)] for vp in vps], dtype=np.int64)
+                rows = np.array([self.table.index[(scan, vp)] for vp in vps], dtype=np.int64)
             else:
-                self._rows[scan] = np.arange(len(vps), dtype=np.int64)
-        return self._rows[scan]
+                rows = np.zeros(len(vps), dtype=np.int64)
+            self._base[scan] = len(self._rows)
+            self._rows = np.concatenate([self._rows, rows])
+        return self._base[scan]
 
-    def get(self, scans: Sequence[str], indices: np.ndarray) -> np.ndarray:
+    def get(self, bases: np.ndarray, scans: Sequence[str], indices: np.ndarray) -> np.ndarray:
+        """(B, 36, D) features of viewpoint indices[b] of scans[b] (bases[b] = base(scans[b]))."""
         if self.table.array is not None:
-            rows = np.array([self.rows(s)[i] for s, i in zip(scans, indices.tolist(), strict=True)], dtype=np.int64)
-            return self.table.array[rows]
+            return self.table.array[self._rows[bases + indices]]
         vps = [[self.world.viewpoints(s)[i]] for s, i in zip(scans, indices.tolist(), strict=True)]
         return self.table.gather(list(scans), vps, 1)[:, 0]
 
@@ -144,6 +149,7 @@ class PanoramicEnv:
                 raise KeyError(f"episode {e.instr_id}: {err.args[0]}") from None
         self.here = [e.start for e in episodes]
         self.index = np.array([self.world.index_of(e.scan, e.start) for e in episodes], dtype=np.int64)
+        self.bases = np.array([self.lookup.base(s) for s in self.scans], dtype=np.int64)
         self.heading = np.array([e.heading for e in episodes], dtype=np.float64)
         self.active = np.ones(len(episodes), dtype=bool)
         self.stopped = np.zeros(len(episodes), dtype=bool)
@@ -173,7 +179,7 @@ class PanoramicEnv:
             teacher = self.world.teacher_actions(self.scans, self.here, self.goals)
             teacher[~self.active] = STOP
         return Observation(
-            features=self.lookup.get(self.scans, self.index),
+            features=self.lookup.get(self.bases, self.scans, self.index),
             orientations=relative_view_orientations(self.heading),
             candidate_view=np.where(mask, cand.view_index, 0),
             candidate_orientation=orient,
