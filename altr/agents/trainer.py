@@ -159,7 +159,9 @@ class AgentTask(TrainingTask):
             self.epoch, self.next_batch = saved["epoch"], saved["next_batch"]
             self.pg_done, self.bc_since_pg = saved["pg_done"], saved["bc_since_pg"]
         self.model, self.optimizer, self.scheduler, self.vocab = model, optimizer, scheduler, vocab
-        self.trained = self.dist.wrap(model, find_unused_parameters=True)
+        # Not wrapped in DistributedDataParallel: a rollout is many forward calls of parts of
+        # the model, so gradients are averaged over ranks by hand after backward. Every rank
+        # builds the same initial weights (same seed), which the loop's digest check confirms.
         self.step = int(saved["step"]) if saved else 0
         self.order = self._order()
         self.val_instr = {split: self._val(data, split) for split in cfg.val_splits} if self.dist.is_main else {}
@@ -244,7 +246,7 @@ class AgentTask(TrainingTask):
         losses = self._losses(phase, record, rewards)
         self.optimizer.zero_grad(set_to_none=True)
         losses["loss"].backward()
-        if self.dist.world > 1:  # the navigator's rollout is not a DDP forward: average by hand
+        if self.dist.world > 1:  # average the gradients over ranks (see build)
             for p in self.model.parameters():
                 if p.grad is not None:
                     torch.distributed.all_reduce(p.grad)
