@@ -36,6 +36,8 @@ def test_resolver_errors_list_the_accepted_forms(spec):
 
 
 def _mains():
+    from altr.agents.__main__ import main as agents_main
+    from altr.bench import agents as bench_agents
     from altr.bench import core as bench_core
     from altr.bench import mining as bench_mining
     from altr.bench import train as bench_train
@@ -48,6 +50,10 @@ def _mains():
         "altr.data check": lambda spec: data_main(["check", "--data-dir", spec]),
         "altr.eval": lambda spec: eval_main(["results.json", "--split", "val_seen", "--data-dir", spec]),
         "altr.pretrain": lambda spec: pretrain_main(["--data-dir", spec, "--out", "unused"]),
+        "altr.agents train": lambda spec: agents_main(["train", "--agent", "sf", "--data-dir", spec, "--out", "unused"]),
+        "altr.agents evaluate": lambda spec: agents_main(["evaluate", "run", "--split", "val_seen", "--data-dir", spec,
+                                                          "--results", "r.json"]),
+        "altr.bench agents": lambda spec: bench_agents.main(["--data-dir", spec]),
         "altr.bench core": lambda spec: bench_core.main(["--data-dir", spec]),
         "altr.bench mining": lambda spec: bench_mining.main(["--data-dir", spec]),
         "altr.bench train": lambda spec: bench_train.main(["--data-dir", spec]),
