@@ -162,9 +162,15 @@ mod tests {
         let c = batch_candidates(&world(), &[q("v0", 90.0), q("v2", 0.0)]).unwrap();
         assert_eq!((c.batch, c.width), (2, 4));
         assert_eq!(c.index, vec![1, 2, 3, 4, 0, -1, -1, -1]);
-        assert_eq!(c.mask, vec![true, true, true, true, true, false, false, false]);
+        assert_eq!(
+            c.mask,
+            vec![true, true, true, true, true, false, false, false]
+        );
         let deg: Vec<f64> = c.heading.iter().map(|h| h.to_degrees()).collect();
-        for (got, want) in deg.iter().zip([-90.0, 0.0, 90.0, 180.0, -90.0, 0.0, 0.0, 0.0]) {
+        for (got, want) in deg
+            .iter()
+            .zip([-90.0, 0.0, 90.0, 180.0, -90.0, 0.0, 0.0, 0.0])
+        {
             assert!((got - want).abs() < 1e-9, "{deg:?}");
         }
         assert_eq!(c.view_index[..5], [12, 15, 30, 21, 21]);
@@ -183,7 +189,10 @@ mod tests {
         let mut bad = q("v0", 0.0);
         bad.heading = f64::NAN;
         let err = batch_candidates(&world(), &[bad]).unwrap_err().to_string();
-        assert!(err.contains("agent 0") && err.contains("not finite"), "{err}");
+        assert!(
+            err.contains("agent 0") && err.contains("not finite"),
+            "{err}"
+        );
         let mut other = q("v0", 0.0);
         other.scan = "elsewhere".into();
         let err = batch_candidates(&world(), &[other]).unwrap_err();

@@ -43,7 +43,9 @@ fn grid<'py, T: numpy::Element>(
     batch: usize,
     width: usize,
 ) -> PyResult<Py<PyArray2<T>>> {
-    Ok(PyArray1::from_vec(py, values).reshape([batch, width])?.unbind())
+    Ok(PyArray1::from_vec(py, values)
+        .reshape([batch, width])?
+        .unbind())
 }
 
 pub fn candidates(
