@@ -2,6 +2,7 @@
 negative mining, rewards and R2R metrics. See `_native.pyi` for the typed API."""
 
 from altr_core._native import (
+    Candidates,
     MinedNegativeArrays,
     Navigable,
     NoPathError,
@@ -17,6 +18,7 @@ from altr_core._native import (
 )
 
 __all__ = [
+    "Candidates",
     "MinedNegativeArrays",
     "Navigable",
     "NoPathError",
