@@ -180,7 +180,7 @@ class RunCache:
         summary = {**history_summary(history),
                    "score_kind": str(getattr(result, "score_kind", "?"))}
         diagnostics = dict(getattr(result, "diagnostics", {}) or {})
-        stored = {"key": key, "checkpoint": stored_checkpoint, "val_auc": val_auc,
+        stored: dict[str, Any] = {"key": key, "checkpoint": stored_checkpoint, "val_auc": val_auc,
                   "wall_s": float(result.wall_s), "config": resolved_config_dict(cfg),
                   "git": git_revision(), "summary": summary, "diagnostics": diagnostics}
         (run_dir / "history.json").write_text(json.dumps(history, indent=1) + "\n")
