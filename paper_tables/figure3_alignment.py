@@ -20,6 +20,7 @@ import argparse
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -160,7 +161,10 @@ def default_pair(lengths: Sequence[int]) -> int:
 def run(options: TableOptions, cache: RunCache, split: str = "val_unseen", index: int | None = None,
         n_pairs: int = 20, alignment_fn: AlignmentFn | None = None,
         count_pairs: Callable[[Path, str], int] = _count_pairs,
-        path_lengths: Callable[[Path, str], Sequence[int]] = _path_lengths) -> TableResult:
+        path_lengths: Callable[[Path, str], Sequence[int]] = _path_lengths,
+        checkpoints: dict[str, Path] | None = None) -> TableResult:
+    """`checkpoints` ({"all": run, "ps": run}) plots finished runs given by hand (e.g. longer
+    real-data runs) instead of training the two table rows through the cache."""
     from altr.pretrain.diagnostics import interaction_share
 
     start = time.perf_counter()
@@ -175,8 +179,11 @@ def run(options: TableOptions, cache: RunCache, split: str = "val_unseen", index
     n_pairs = min(n_pairs, available)
     records, panels, rows = {}, [], []
     for model, negatives in MODELS:
-        record = cache.pretrain(options, ("cma",), negatives,
-                                label=f"cma/{'+'.join(n.upper() for n in negatives)}")
+        if checkpoints is not None:
+            record: Any = SimpleNamespace(checkpoint=Path(checkpoints[model]), key=Path(checkpoints[model]).name)
+        else:
+            record = cache.pretrain(options, ("cma",), negatives,
+                                    label=f"cma/{'+'.join(n.upper() for n in negatives)}")
         records[model] = record
         matrix, tokens, viewpoints = align(record.checkpoint, options.data_dir, split, index)
         matrix = check_alignment_matrix(matrix, f"{model} model, {split}[{index}]")
@@ -213,7 +220,8 @@ def run(options: TableOptions, cache: RunCache, split: str = "val_unseen", index
                "interaction share = the share of A's variance that is neither a token nor a "
                "step effect (0 when every token ranks the steps alike)",
                f"heatmap: {png.name}; matrices: {NAME}_alignment_{{all,ps}}.npy/.csv"],
-        runs=[run_entry(r) for r in records.values()], wall_s=time.perf_counter() - start)
+        runs=[] if checkpoints is not None else [run_entry(r) for r in records.values()],
+        wall_s=time.perf_counter() - start)
     write_table(result, options)
     result.files["png"] = png
     return result
@@ -229,14 +237,21 @@ def main(argv: Sequence[str] | None = None) -> TableResult:
                              "6 or 7 viewpoints)")
     parser.add_argument("--n-pairs", type=int, default=20,
                         help="pairs averaged for the diagonality statistic")
+    parser.add_argument("--all-run", type=Path, default=None,
+                        help="a finished run (trained with all negatives) to plot instead of training one")
+    parser.add_argument("--ps-run", type=Path, default=None,
+                        help="a finished run trained with PS negatives only (with --all-run)")
     args = parser.parse_args(argv)
+    if (args.all_run is None) != (args.ps_run is None):
+        parser.error("--all-run and --ps-run go together")
     options = TableOptions(data_dir=resolve_data_dir(args.data_dir),
                            out=(args.out or RESULTS_DIR / NAME).resolve(),
                            cache_dir=(args.cache or RESULTS_DIR / "runs").resolve(),
                            scale=args.scale, seed=args.seed,
                            device=resolve_device(args.device), fresh=args.fresh)
+    given = None if args.all_run is None else {"all": args.all_run, "ps": args.ps_run}
     result = run(options, RunCache(options.cache_dir, fresh=options.fresh), split=args.split,
-                 index=args.index, n_pairs=args.n_pairs)
+                 index=args.index, n_pairs=args.n_pairs, checkpoints=given)
     print(result.markdown())
     print(f"wrote {result.files['png']}, {result.files['csv']}")
     return result

@@ -304,3 +304,24 @@ def test_tables_over_seeds_report_mean_spread_and_per_seed_verdicts(options):
     assert both["ours_val_seen_sd"] == pytest.approx(math.sqrt(200.0))
     assert rows["CMA"]["ours_val_seen_sd"] == 0.0
     assert any("1 of 2 seeds" in note for note in result.notes)
+
+
+def test_figure3_plots_given_runs_without_training(options):
+    from paper_tables import figure3_alignment as figure3
+
+    trainer = FakeTrainer()
+    cache = RunCache(options.cache_dir, train_fn=trainer, make_config=fake_config)
+    seen = []
+
+    def align(checkpoint, data_dir, split, index):
+        seen.append(Path(checkpoint).name)
+        n_tokens, n_steps = 6, 4
+        matrix = np.arange(n_tokens * n_steps, dtype=float).reshape(n_tokens, n_steps) ** 1.5
+        return matrix, [f"w{t}" for t in range(n_tokens)], [f"vp{s}" for s in range(n_steps)]
+
+    result = figure3.run(options, cache, n_pairs=3, alignment_fn=align, count_pairs=lambda d, s: 10,
+                         path_lengths=lambda d, s: [4, 5, 6, 7], checkpoints={"all": options.out / "long-all",
+                                                                              "ps": options.out / "long-ps"})
+    assert not trainer.calls, "given runs are plotted, not trained"
+    assert {"long-all", "long-ps"} <= set(seen)
+    assert "val_unseen[2]" in " ".join(result.notes), "the first pair with a 6-viewpoint path"
