@@ -22,6 +22,7 @@ from paper_tables.common import (
     TableOptions,
     TableResult,
     as_percent,
+    data_label,
     mean_and_spread,
     parse_table_options,
     write_table,
@@ -81,7 +82,7 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
         name=NAME, title=TITLE, columns=COLUMNS, rows=build_rows(records),
         notes=["AUC in %; each row removes one design choice from the full model "
                "(delta_val_unseen: its val-unseen AUC minus the full model's).",
-               f"scale={options.scale}, seed={options.seed}, data={options.data_dir}"],
+               f"scale={options.scale}, seed={options.seed}, data={data_label(options.data_dir)}"],
         runs=[run_entry(r) for rs in records.values() for r in rs], wall_s=time.perf_counter() - start)
     return write_table(result, options)
 

@@ -64,6 +64,25 @@ def resolve_data_dir(spec: str) -> Path:
     return path
 
 
+def data_label(path: Path) -> str:
+    """How a report names a data directory without the machine's paths: "real" for the
+    shared R2R data, "embedded:<size>" for a generated world, else the folder's name."""
+    from altr.paths import shared_data_dir
+
+    real = shared_data_dir()
+    if real is not None and Path(path).resolve() == Path(real).resolve():
+        return "real"
+    name = Path(path).name
+    return f"embedded:{name}" if "embedded" in str(path) else name
+
+
+def portable(path: Path | str, start: Path) -> str:
+    """`path` relative to `start` (no absolute machine path in committed results)."""
+    import os
+
+    return os.path.relpath(Path(path).resolve(), Path(start).resolve())
+
+
 def resolve_device(device: str) -> str:
     """`auto` means CUDA when torch sees a GPU, else CPU; anything else is passed through."""
     if device != "auto":
@@ -300,8 +319,8 @@ def environment(options: TableOptions) -> dict[str, Any]:
         "seed": options.seed,
         "seeds": list(options.all_seeds()),
         "scale": options.scale,
-        "data_dir": str(options.data_dir),
-        "run_cache": str(options.cache_dir),
+        "data_dir": data_label(options.data_dir),
+        "run_cache": portable(options.cache_dir, options.out),
         "written_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
 
@@ -315,7 +334,8 @@ def write_table(result: TableResult, options: TableOptions) -> TableResult:
     write_csv(csv_path, result.columns, result.rows)
     md_path.write_text(result.markdown())
     env = environment(options)
-    env.update(table=result.name, table_wall_s=result.wall_s, runs=result.runs)
+    runs = [{**r, "checkpoint": portable(r["checkpoint"], out)} if "checkpoint" in r else r for r in result.runs]
+    env.update(table=result.name, table_wall_s=result.wall_s, runs=runs)
     env_path.write_text(json.dumps(env, indent=2, sort_keys=True, default=str) + "\n")
     result.files.update(csv=csv_path, markdown=md_path, environment=env_path)
     return result

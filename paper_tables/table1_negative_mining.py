@@ -16,6 +16,7 @@ from paper_tables.common import (
     TableOptions,
     TableResult,
     as_percent,
+    data_label,
     check_ordering,
     mean_and_spread,
     parse_table_options,
@@ -118,7 +119,7 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
                "each positive among its own PR/RW negatives; final_loss_cma against "
                "loss_floor_cma, the loss of the best constant predictor (a run at its floor "
                "learned nothing). See altr.pretrain.diagnostics.",
-               f"scale={options.scale}, seeds={list(seeds)}, data={options.data_dir}"],
+               f"scale={options.scale}, seeds={list(seeds)}, data={data_label(options.data_dir)}"],
         runs=[run_entry(r) for rs in records.values() for r in rs],
         wall_s=time.perf_counter() - start)
     return write_table(result, options)

@@ -57,7 +57,7 @@ def auc_by_kind(scores: np.ndarray, labels: np.ndarray, kinds: Sequence[str]) ->
     kinds_arr = np.asarray(kinds)
     positive = labels == 1
     out = {}
-    for kind in sorted(set(kinds_arr[~positive])):
+    for kind in sorted({str(k) for k in kinds_arr[~positive]}):  # plain str: checkpoints pickle keys
         keep = positive | (kinds_arr == kind)
         out[kind] = roc_auc(scores[keep], labels[keep])
     return out
