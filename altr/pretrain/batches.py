@@ -16,12 +16,11 @@ whether a path is a negative, and the same pair always gets the same heading.
 
 from __future__ import annotations
 
+import hashlib
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
-
-import hashlib
-import math
 
 import numpy as np
 import torch

@@ -13,7 +13,6 @@ import torch
 
 from altr.models import TwoTowerModel
 from altr.pretrain.batches import FeatureTable, Group, collate, mine_groups
-from altr.pretrain.metrics import roc_auc
 
 EVAL_GROUPS_PER_BATCH = 32
 

@@ -28,6 +28,7 @@ import torch
 import torch.distributed as dist
 from tqdm import tqdm
 
+from altr.data.orientation import MOVE_DIM, PathGeometry
 from altr.models import (
     LanguageEncoderConfig,
     TwoTowerConfig,
@@ -38,7 +39,6 @@ from altr.models import (
     info_nce,
     save_encoders,
 )
-from altr.data.orientation import MOVE_DIM, PathGeometry
 from altr.pretrain.batches import FeatureTable, collate, mine_groups
 from altr.pretrain.checkpoint import (
     CHECKPOINT_NAME,

@@ -46,7 +46,12 @@ from altr.data.features.objects import (
     read_room_index,
     read_room_labels,
 )
-from altr.data.features.store import CacheWriter, MemmapFeatureStore, features_cache_root, file_fingerprint
+from altr.data.features.store import (
+    CacheWriter,
+    MemmapFeatureStore,
+    features_cache_root,
+    file_fingerprint,
+)
 from altr.data.orientation import N_VIEWS
 from altr.data.vocab import SPECIALS, Vocab, tokenize
 
