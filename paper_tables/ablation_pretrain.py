@@ -18,6 +18,7 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
+from altr.data.locate import data_dir_label
 from paper_tables.common import (
     TableOptions,
     TableResult,
@@ -81,7 +82,7 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
         name=NAME, title=TITLE, columns=COLUMNS, rows=build_rows(records),
         notes=["AUC in %; each row removes one design choice from the full model "
                "(delta_val_unseen: its val-unseen AUC minus the full model's).",
-               f"scale={options.scale}, seed={options.seed}, data={options.data_dir}"],
+               f"scale={options.scale}, seed={options.seed}, data={data_dir_label(options.data_dir)}"],
         runs=[run_entry(r) for rs in records.values() for r in rs], wall_s=time.perf_counter() - start)
     return write_table(result, options)
 

@@ -12,6 +12,7 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
+from altr.data.locate import data_dir_label
 from paper_tables.common import (
     TableOptions,
     TableResult,
@@ -109,7 +110,7 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
                "each positive among its own PR/RW negatives; final_loss_cma against "
                "loss_floor_cma, the loss of the best constant predictor (a run at its floor "
                "learned nothing). See altr.pretrain.diagnostics.",
-               f"scale={options.scale}, seeds={list(seeds)}, data={options.data_dir}"],
+               f"scale={options.scale}, seeds={list(seeds)}, data={data_dir_label(options.data_dir)}"],
         runs=[run_entry(r) for rs in records.values() for r in rs],
         wall_s=time.perf_counter() - start)
     return write_table(result, options)

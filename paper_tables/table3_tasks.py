@@ -11,6 +11,7 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
+from altr.data.locate import data_dir_label
 from paper_tables.common import (
     TableOptions,
     TableResult,
@@ -111,7 +112,7 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
                "unseen_shuffled_instructions: the PR+RW AUC with every instruction swapped for "
                "another path's (what needs no language). See altr.pretrain.diagnostics.",
                nvs_scoring_note(),
-               f"scale={options.scale}, seeds={list(seeds)}, data={options.data_dir}"],
+               f"scale={options.scale}, seeds={list(seeds)}, data={data_dir_label(options.data_dir)}"],
         runs=[run_entry(r) for rs in records.values() for r in rs],
         wall_s=time.perf_counter() - start)
     return write_table(result, options)
