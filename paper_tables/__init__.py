@@ -11,6 +11,8 @@ TABLES: dict[str, str] = {
     "1": "paper_tables.table1_negative_mining",
     "3": "paper_tables.table3_tasks",
     "fig3": "paper_tables.figure3_alignment",
+    "5": "paper_tables.table5_agent_pretraining",
+    "6": "paper_tables.table6_encoders",
     "ablation": "paper_tables.ablation_pretrain",
 }
-DEFAULT_TABLES: tuple[str, ...] = ("1", "3", "fig3")
+DEFAULT_TABLES: tuple[str, ...] = ("1", "3", "fig3", "5", "6")

@@ -1,13 +1,19 @@
-"""A small cache of pre-training runs keyed by the hash of the resolved config, so that
-tables sharing a configuration (Table 1's all-negatives row is Table 3's CMA row; Figure 3
-reuses Table 1's all-negatives and PS-only rows) train each model once.
+"""A small cache of training runs (pre-training and agents) keyed by the hash of the
+resolved config, so that tables sharing a configuration (Table 1's all-negatives row is
+Table 3's CMA row; Figure 3 reuses Table 1's; Tables 5 and 6 share the RCM rows and warm
+start from Table 3's runs) train each model once.
 
 Layout: <root>/<key>/run.json (the record, written last and atomically, so an interrupted
 run is never reused: it is trained again, and the trainer resumes from its own checkpoint),
 <root>/<key>/history.json, and whatever the trainer writes into its out_dir, which is
 <root>/<key>/ itself. The key covers every config field except NOT_KEYED (out_dir, progress
 bars, resume); the code revision is recorded (not keyed) and shown in reports, and
-`fresh=True` retrains regardless.
+`fresh=True` retrains regardless. An agent's `pretrained` run is keyed by its cache key when
+it lies in the cache (so a moved cache keeps its keys), else by its path.
+
+A run trained outside the cache (e.g. a long `python -m altr.pretrain` run) is adopted with
+`python -m paper_tables.run_cache adopt RUN_DIR --cache DIR --scale S --data-dir D`: its
+stored config must equal the one the tables would build, and the record points at it.
 """
 
 from __future__ import annotations
@@ -52,9 +58,62 @@ def resolved_config_dict(cfg: Any) -> dict[str, Any]:
     return fields
 
 
-def config_key(cfg: Any) -> str:
-    blob = json.dumps(resolved_config_dict(cfg), sort_keys=True)
+def config_key(cfg: Any, root: Path | None = None) -> str:
+    fields = resolved_config_dict(cfg)
+    pretrained = fields.get("pretrained")
+    if pretrained and root is not None:
+        path = Path(pretrained).resolve()
+        if path.parent == Path(root).resolve():
+            fields["pretrained"] = f"cache:{path.name}"
+    blob = json.dumps(fields, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+@dataclass(frozen=True)
+class Trained:
+    """What the cache stores of a finished run, whichever trainer made it."""
+
+    checkpoint: Path
+    history: list[dict[str, Any]]
+    val_auc: dict[str, float]
+    val_metrics: dict[str, float]
+    wall_s: float
+    summary: dict[str, Any]
+    diagnostics: dict[str, Any]
+
+
+def trained_pretraining(result: Any) -> Trained:
+    history = list(result.history)
+    return Trained(checkpoint=Path(result.checkpoint), history=history,
+                   val_auc={k: float(v) for k, v in dict(result.val_auc).items()}, val_metrics={},
+                   wall_s=float(result.wall_s),
+                   summary={**history_summary(history), "score_kind": str(getattr(result, "score_kind", "?"))},
+                   diagnostics=dict(getattr(result, "diagnostics", {}) or {}))
+
+
+def agent_history_summary(history: Sequence[dict[str, Any]]) -> dict[str, float]:
+    """Totals of an agent run's history (entries: loss, reward, success, episodes_per_s,
+    env_share, each a mean over the steps since the previous entry); means weighted by steps."""
+    if not history:
+        return {"steps": 0.0}
+    n = window_steps(history)
+    total = sum(n)
+
+    def mean(key: str) -> float:
+        return sum(k * float(h[key]) for k, h in zip(n, history, strict=True)) / total
+
+    return {"steps": float(history[-1]["step"]), "final_loss": float(history[-1]["loss"]),
+            "episodes_per_s": mean("episodes_per_s"), "env_share": mean("env_share"),
+            "final_train_success": float(history[-1]["success"])}
+
+
+def trained_agent(result: Any) -> Trained:
+    from altr.training import CHECKPOINT_NAME
+
+    history = list(result.history)
+    return Trained(checkpoint=Path(result.out_dir) / CHECKPOINT_NAME, history=history, val_auc={},
+                   val_metrics={k: float(v) for k, v in dict(result.val_metrics).items()},
+                   wall_s=float(result.wall_s), summary=agent_history_summary(history), diagnostics={})
 
 
 @dataclass(frozen=True)
@@ -69,12 +128,21 @@ class RunRecord:
     git: dict[str, Any]
     summary: dict[str, Any]  # history totals and the score kind the AUC was taken with
     diagnostics: dict[str, Any] = dataclasses.field(default_factory=dict)  # altr.pretrain.diagnostics
+    val_metrics: dict[str, float] = dataclasses.field(default_factory=dict)  # agents: "<split>/<metric>"
+
+    @property
+    def run_dir(self) -> Path:
+        return self.checkpoint.parent
 
     def as_dict(self) -> dict[str, Any]:
         return {"key": self.key, "label": self.label, "checkpoint": str(self.checkpoint),
                 "val_auc": self.val_auc, "wall_s": self.wall_s, "reused": self.reused,
                 "config": self.config, "git": self.git, "summary": self.summary,
-                "diagnostics": self.diagnostics}
+                "diagnostics": self.diagnostics, "val_metrics": self.val_metrics}
+
+    def metric(self, split: str, name: str) -> float:
+        """An agent run's validation metric (e.g. "val_unseen", "SPL"); nan if absent."""
+        return float(self.val_metrics.get(f"{split}/{name}", float("nan")))
 
     def diagnostic(self, split: str, *path: str) -> float:
         """A number of the run's diagnostics, e.g. ("val_unseen", "auc_by_kind", "ps");
@@ -124,12 +192,18 @@ class RunCache:
         self.used: list[RunRecord] = []  # in order of use, for environment / report files
         self._fresh_done: set[str] = set()  # `fresh` retrains a key once per session
 
-    def _train(self, cfg: Any) -> Any:
+    def _train(self, cfg: Any) -> Trained:
+        from altr.agents.config import AgentConfig
+
+        if isinstance(cfg, AgentConfig):
+            from altr.agents.trainer import train as train_agent
+
+            return trained_agent(train_agent(cfg))
         if self._train_fn is None:
             from altr.pretrain import train
 
             self._train_fn = train
-        return self._train_fn(cfg)
+        return trained_pretraining(self._train_fn(cfg))
 
     def pretrain(self, options: TableOptions, tasks: Sequence[str], negatives: Sequence[str],
                  label: str, **overrides: Any) -> RunRecord:
@@ -138,7 +212,7 @@ class RunCache:
         return self.run(self._make_config(options, tasks, negatives, **overrides), label)
 
     def run(self, cfg: Any, label: str) -> RunRecord:
-        key = config_key(cfg)
+        key = config_key(cfg, self.root)
         run_dir = self.root / key
         record_path = run_dir / "run.json"
         reuse = record_path.is_file() and not (self.fresh and key not in self._fresh_done)
@@ -157,7 +231,8 @@ class RunCache:
             return RunRecord(key=stored["key"], label=label, checkpoint=checkpoint,
                              val_auc=stored["val_auc"], wall_s=stored["wall_s"], reused=True,
                              config=stored["config"], git=stored["git"],
-                             summary=stored["summary"], diagnostics=stored.get("diagnostics", {}))
+                             summary=stored["summary"], diagnostics=stored.get("diagnostics", {}),
+                             val_metrics=stored.get("val_metrics", {}))
         except (OSError, json.JSONDecodeError, KeyError, TypeError) as err:
             raise ValueError(f"run cache: unreadable record {record_path} ({err!r}); delete "
                              "that run directory or pass --fresh") from err
@@ -169,28 +244,57 @@ class RunCache:
         # The trainer's out_dir is a string field; the fake configs of the tests take Paths.
         out_dir = str(run_dir) if isinstance(getattr(cfg, "out_dir", None), str) else run_dir
         cfg = dataclasses.replace(cfg, out_dir=out_dir)
-        result = self._train(cfg)
-        checkpoint = Path(result.checkpoint).resolve()
+        return self._store(self._train(cfg), cfg, key, label, run_dir)
+
+    def _store(self, trained: Trained, cfg: Any, key: str, label: str, run_dir: Path,
+               git: dict[str, Any] | None = None) -> RunRecord:
+        checkpoint = trained.checkpoint.resolve()
         try:
             stored_checkpoint = str(checkpoint.relative_to(run_dir.resolve()))
         except ValueError:
-            stored_checkpoint = str(checkpoint)  # trainer wrote elsewhere: keep absolute
-        history = list(result.history)
-        val_auc = {k: float(v) for k, v in dict(result.val_auc).items()}
-        summary = {**history_summary(history),
-                   "score_kind": str(getattr(result, "score_kind", "?"))}
-        diagnostics = dict(getattr(result, "diagnostics", {}) or {})
-        stored: dict[str, Any] = {"key": key, "checkpoint": stored_checkpoint, "val_auc": val_auc,
-                  "wall_s": float(result.wall_s), "config": resolved_config_dict(cfg),
-                  "git": git_revision(), "summary": summary, "diagnostics": diagnostics}
-        (run_dir / "history.json").write_text(json.dumps(history, indent=1) + "\n")
+            stored_checkpoint = str(checkpoint)  # trained elsewhere (or adopted): keep absolute
+        stored: dict[str, Any] = {"key": key, "checkpoint": stored_checkpoint, "val_auc": trained.val_auc,
+                                  "val_metrics": trained.val_metrics, "wall_s": trained.wall_s,
+                                  "config": resolved_config_dict(cfg), "git": git or git_revision(),
+                                  "summary": trained.summary, "diagnostics": trained.diagnostics}
+        run_dir.mkdir(parents=True, exist_ok=True)
+        (run_dir / "history.json").write_text(json.dumps(trained.history, indent=1) + "\n")
         tmp = run_dir / "run.json.tmp"
         tmp.write_text(json.dumps(stored, indent=2, sort_keys=True) + "\n")
         os.replace(tmp, run_dir / "run.json")
         self._fresh_done.add(key)
-        return RunRecord(key=key, label=label, checkpoint=checkpoint, val_auc=val_auc,
-                         wall_s=stored["wall_s"], reused=False, config=stored["config"],
-                         git=stored["git"], summary=stored["summary"], diagnostics=diagnostics)
+        return RunRecord(key=key, label=label, checkpoint=checkpoint, val_auc=trained.val_auc,
+                         wall_s=stored["wall_s"], reused=False, config=stored["config"], git=stored["git"],
+                         summary=stored["summary"], diagnostics=trained.diagnostics,
+                         val_metrics=trained.val_metrics)
+
+    def adopt(self, cfg: Any, run_dir: Path, label: str) -> RunRecord:
+        """Record the finished pre-training run in `run_dir` (trained outside the cache) as the
+        run of `cfg`, after checking that it was trained with exactly that config."""
+        from altr.pretrain import PretrainConfig
+        from altr.training import CHECKPOINT_NAME
+
+        run_dir = Path(run_dir).resolve()
+        result_path = run_dir / "result.json"
+        try:
+            result = json.loads(result_path.read_text())
+        except FileNotFoundError:
+            raise FileNotFoundError(f"{result_path}: not a finished pre-training run (no result.json)") from None
+        theirs = resolved_config_dict(PretrainConfig.from_dict(result["config"]))
+        ours = resolved_config_dict(cfg)
+        diff = sorted(k for k in set(theirs) | set(ours) if theirs.get(k) != ours.get(k))
+        if diff:
+            raise ValueError(f"{run_dir}: trained with another config than the table's: "
+                             + ", ".join(f"{k}={theirs.get(k)!r} (table: {ours.get(k)!r})" for k in diff))
+        history = list(result["history"])
+        trained = Trained(checkpoint=run_dir / CHECKPOINT_NAME, history=history,
+                          val_auc={k: float(v) for k, v in result["val_auc"].items()}, val_metrics={},
+                          wall_s=float(result["wall_s"]),
+                          summary={**history_summary(history), "score_kind": str(result.get("score_kind", "?"))},
+                          diagnostics=dict(result.get("diagnostics", {})))
+        key = config_key(cfg, self.root)
+        git = {"revision": result.get("git_revision", "?"), "dirty": False}
+        return self._store(trained, cfg, key, label, self.root / key, git=git)
 
 
 def pretrain_config(options: TableOptions, tasks: Sequence[str], negatives: Sequence[str],
@@ -210,3 +314,38 @@ def run_entry(record: RunRecord) -> dict[str, Any]:
     return {"label": record.label, "key": record.key, "wall_s": record.wall_s,
             "reused": record.reused, "checkpoint": str(record.checkpoint),
             "val_auc": record.val_auc, "git": record.git, "summary": record.summary}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """`adopt`: record a pre-training run trained outside the cache as a table row's run."""
+    import argparse
+
+    from altr.data.locate import DATA_DIR_HELP, data_dir_argument, resolve_data_dir
+    from altr.pretrain.config import PRESETS
+
+    parser = argparse.ArgumentParser(prog="python -m paper_tables.run_cache")
+    sub = parser.add_subparsers(dest="command", required=True)
+    adopt = sub.add_parser("adopt", help="record a finished `python -m altr.pretrain` run in a run cache")
+    adopt.add_argument("run_dir", type=Path)
+    adopt.add_argument("--cache", type=Path, required=True)
+    adopt.add_argument("--data-dir", type=data_dir_argument, required=True, help=DATA_DIR_HELP)
+    adopt.add_argument("--scale", required=True, choices=tuple(PRESETS))
+    adopt.add_argument("--tasks", required=True, help="e.g. cma,nvs")
+    adopt.add_argument("--negatives", default="ps,pr,rw")
+    adopt.add_argument("--seed", type=int, default=0)
+    adopt.add_argument("--device", default="cpu")
+    args = parser.parse_args(argv)
+    options = TableOptions(data_dir=resolve_data_dir(args.data_dir), out=args.cache, cache_dir=args.cache.resolve(),
+                           scale=args.scale, seed=args.seed, device=args.device)
+    tasks, negatives = args.tasks.split(","), args.negatives.split(",")
+    cache = RunCache(options.cache_dir)
+    try:
+        record = cache.adopt(pretrain_config(options, tasks, negatives), args.run_dir, label=args.tasks)
+    except (ValueError, FileNotFoundError) as err:
+        parser.exit(2, f"error: {err}\n")
+    print(f"adopted {args.run_dir} as run {record.key} in {options.cache_dir}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -171,12 +171,16 @@ PRESETS: dict[str, dict[str, Any]] = {
     "default": dict(_SMALL, text_hidden=64, text_layers=2, text_out=128, visual_hidden=128, visual_layers=2,
                     attn_dim=64, proj_dim=64, batch_size=32, steps=1500, checkpoint_every=250, log_every=25,
                     bc_warmup_steps=300),
-    # The real data on 2 CPU cores: the sizes of pre-training's "real" preset (so its encoders
-    # warm-start), grounded object features, about 2 epochs of the 14k train instructions.
+    # The real data on 2 CPU cores (about 17 minutes a run, two runs side by side): the sizes of
+    # pre-training's "real" preset (so its encoders warm-start), grounded object features,
+    # about 11 epochs of the 14k train instructions. lr 1e-3 / 1e-4 rather than the paper's
+    # 1e-4 / 1e-5 (same 10x ratio): at 1e-4 a 800-step pilot stayed at the random agent's
+    # val-unseen SR (15-16%), at 1e-3 it rose to 23% within 450 steps. The K schedule decays
+    # slowly enough (0.9995 per PG batch) that behaviour cloning never stops within the run.
     "real": dict(_SMALL, text_hidden=64, text_layers=2, text_out=128, visual_hidden=128, visual_layers=2,
-                 attn_dim=64, proj_dim=64, batch_size=32, steps=1000, checkpoint_every=250, log_every=25,
-                 feature_source="grounded", feature_norm="global", view_dropout=0.3, bc_warmup_steps=300,
-                 lr=1e-4, lr_pretrained=1e-5),
+                 attn_dim=64, proj_dim=64, batch_size=32, steps=5000, checkpoint_every=500, log_every=50,
+                 eval_every=1000, feature_source="grounded", feature_norm="global", view_dropout=0.3,
+                 bc_warmup_steps=500, bc_k_decay=0.9995, lr=1e-3, lr_pretrained=1e-4),
     # The paper's sizes and optimisers (Sec. 6.1); batch size and step count are ours.
     "paper": dict(batch_size=64, steps=1_000_000, lr=1e-4, lr_pretrained=1e-5, lr_decay=0.5,
                   lr_decay_every=200_000, checkpoint_every=5000, log_every=100, feature_source="grounded",

@@ -3,7 +3,6 @@ beam search and no exploration of the evaluated houses; the official results for
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
@@ -12,7 +11,7 @@ import torch
 from altr.agents.config import AgentConfig
 from altr.agents.env import PanoramicEnv
 from altr.agents.navigator import Navigator, NavigatorConfig
-from altr.agents.trainer import CHECKPOINT_FORMAT, AgentData, greedy_trajectories
+from altr.agents.trainer import CHECKPOINT_FORMAT, AgentData, greedy_trajectories, write_results_file
 from altr.training import read_checkpoint
 
 
@@ -45,8 +44,7 @@ def evaluate_split(run_dir: str | Path, split: str, data_dir: str | Path, result
     with torch.no_grad():
         trajectories = greedy_trajectories(model, agent_data, instructions, cfg, with_goals=split != "test")
     out = Path(results)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(trajectories))
+    write_results_file(out, trajectories)
     if split == "test":
         return None
     return evaluate_results_file(out, split, data.root, world=data.world)

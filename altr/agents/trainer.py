@@ -263,10 +263,12 @@ class AgentTask(TrainingTask):
             self.bc_since_pg += 1
         self.step += 1
         elapsed = time.perf_counter() - t0
-        success = float(env.success().mean())
+        # Teacher-forced episodes always succeed: the training SR counts the policy's own only.
+        policy = phase != "bc"
         return {"loss": float(losses["loss"].detach()), "reward": float(rewards.sum(1).mean()),
-                "success": success, "episodes": float(len(instr) * self.dist.world), "step_s": elapsed,
-                "env_s": record.env_s, "pg": 1.0 if phase == "pg" else 0.0}
+                "policy_success": float(env.success().mean()) if policy else 0.0,
+                "policy_steps": 1.0 if policy else 0.0, "episodes": float(len(instr) * self.dist.world),
+                "step_s": elapsed, "env_s": record.env_s, "pg": 1.0 if phase == "pg" else 0.0}
 
     def _losses(self, phase: str, record: Rollout, rewards: torch.Tensor) -> dict[str, torch.Tensor]:
         cfg = self.cfg
@@ -281,19 +283,23 @@ class AgentTask(TrainingTask):
         return ["epoch", "lr", "loss", "reward", "success", "pg_fraction", "episodes_per_s", "env_share"]
 
     def log_entry(self, totals: dict[str, float], n: int, dist: Distributed) -> dict[str, float]:
-        loss, reward, success, pg = dist.mean([totals[k] / n for k in ("loss", "reward", "success", "pg")])
+        loss, reward, pg = dist.mean([totals[k] / n for k in ("loss", "reward", "pg")])
+        hits, policy = dist.mean([totals["policy_success"], totals["policy_steps"]])
         return {"epoch": self.epoch, "lr": float(self.scheduler.get_last_lr()[0]), "loss": loss, "reward": reward,
-                "success": success, "pg_fraction": pg,
+                "success": hits / policy if policy else float("nan"), "pg_fraction": pg,
                 "episodes_per_s": totals["episodes"] / totals["step_s"] if totals["step_s"] > 0 else 0.0,
                 "env_share": totals["env_s"] / totals["step_s"] if totals["step_s"] > 0 else 0.0}
 
     def progress_postfix(self, entry: Mapping[str, float]) -> dict[str, str]:
-        return {"reward": f"{entry['reward']:.2f}", "SR": f"{100 * entry['success']:.0f}",
+        return {"reward": f"{entry['reward']:.2f}", "SR": f"{100 * entry['success']:.0f}",  # nan: teacher only
                 "eps_s": f"{entry['episodes_per_s']:.0f}"}
 
     # ------------------------------------------------------------------ validation
     def metric_names(self) -> list[str]:
-        return [f"{split}/{key}" for split in self.cfg.val_splits for key in ("SR", "SPL", "NE")]
+        """Every metric of the final evaluation; evaluations during training fill SR, SPL, NE."""
+        from altr.eval import METRIC_KEYS
+
+        return [f"{split}/{key}" for split in self.cfg.val_splits for key in METRIC_KEYS]
 
     def evaluate(self) -> dict[str, float]:
         out = {}
@@ -302,9 +308,39 @@ class AgentTask(TrainingTask):
             out.update({f"{split}/{k}": metrics[k] for k in ("SR", "SPL", "NE")})
         return out
 
+    def final_evaluation(self, history: Sequence[Mapping[str, Any]]) -> tuple[dict[str, float], dict[str, Any]]:
+        """Every metric of altr.eval (PL, NE, SR, OSR, SPL, nDTW, ...) on each validation
+        split, as "<split>/<metric>"; the greedy trajectories are kept for `finish`, which
+        writes them as official results files."""
+        from altr.eval import evaluate
+
+        out: dict[str, float] = {}
+        self.final_trajectories: dict[str, list[dict]] = {}
+        for split, instr in self.val_instr.items():
+            trajectories = greedy_trajectories(self.model, self.agent_data, instr, self.cfg)
+            metrics = evaluate(self.agent_data.data.world, instr, [t["trajectory"] for t in trajectories])
+            out.update({f"{split}/{k}": float(v) for k, v in metrics.items()})
+            self.final_trajectories[split] = trajectories
+        return out, {}
+
     def finish(self, state: Mapping[str, Any], out_dir: Path) -> None:
         summary = {k: state[k] for k in ("config", "git_revision", "seed", "step", "wall_s", "val_metrics", "evals")}
         (out_dir / RESULT_NAME).write_text(json.dumps(summary, indent=1))
+        for split, trajectories in getattr(self, "final_trajectories", {}).items():
+            write_results_file(out_dir / results_file_name(split), trajectories)
+
+
+def results_file_name(split: str) -> str:
+    """The official-format results file a finished run leaves for each validation split."""
+    return f"results_{split}.json"
+
+
+def write_results_file(path: Path, trajectories: list[dict]) -> None:
+    """[{"instr_id", "trajectory": [[viewpoint, heading, elevation], ...]}], written atomically."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(trajectories))
+    tmp.replace(path)
 
 
 @torch.no_grad()

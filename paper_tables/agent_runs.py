@@ -1,0 +1,97 @@
+"""What the agent tables (4, 5, 6 and Figure 4) share: the pre-training runs an agent warm
+starts from, the agent runs themselves (through the run cache), and their metric rows.
+
+Seeds: the pre-training runs are trained once, at the table's first seed (the paper warm
+starts from one CMA+NVS model); `--seeds` repeats the *agent* runs, which is where the
+claims of Tables 5 and 6 are judged. Scales: each pre-training scale has an agent scale
+(AGENT_SCALE); warm start is always from the pre-training run of the same table options,
+so Table 5's CMA+NVS rows and Table 6's reuse Table 3's CMA+NVS run.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from paper_tables.common import SPLITS, TableOptions, mean_and_spread
+from paper_tables.run_cache import RunCache, RunRecord
+
+ALL_NEGATIVES = ("ps", "pr", "rw")
+# Pre-training tasks of each warm-start source, named as the paper's Table 5 rows.
+PRETRAININGS: dict[str, tuple[str, ...]] = {"CMA": ("cma",), "NVS": ("nvs",), "CMA+NVS": ("cma", "nvs")}
+AGENT_NAMES = {"sf": "Speaker-Follower", "rcm": "RCM"}
+PAPER_AGENT_KEYS = {"sf": "speaker_follower", "rcm": "rcm"}
+METRICS = ("PL", "NE", "SR", "SPL")
+# altr.pretrain scale -> altr.agents scale of the agents trained on its encoders.
+AGENT_SCALE = {"smoke": "smoke", "default": "default", "real_quick": "real", "real": "real", "paper": "paper"}
+
+
+def agent_scale(options: TableOptions) -> str:
+    if options.scale not in AGENT_SCALE:
+        raise ValueError(f"no agent scale for pre-training scale {options.scale!r} (known: {sorted(AGENT_SCALE)})")
+    return AGENT_SCALE[options.scale]
+
+
+def pretraining_run(options: TableOptions, cache: RunCache, name: str) -> RunRecord:
+    """The pre-training run of one warm-start source ("CMA", "NVS" or "CMA+NVS"), all three
+    negative kinds, at the first seed: the same run as Table 3's row of that name."""
+    tasks = PRETRAININGS[name]
+    seed = options.all_seeds()[0]
+    return cache.pretrain(dataclasses.replace(options, seed=seed, seeds=()), tasks, ALL_NEGATIVES,
+                          label=f"{'+'.join(tasks)}/PS+PR+RW/seed{seed}")
+
+
+def agent_config(options: TableOptions, agent: str, warm_start: str, pretrained: RunRecord | None, seed: int):
+    from altr.agents.config import AgentConfig
+
+    if (warm_start == "none") != (pretrained is None):
+        raise ValueError("agent_config: a pre-training run is needed exactly when warm starting")
+    return AgentConfig.preset(agent_scale(options), agent=agent, warm_start=warm_start,
+                              pretrained=str(pretrained.run_dir) if pretrained else "",
+                              data_dir=str(options.data_dir), out_dir=str(options.cache_dir / "pending"),
+                              seed=seed, device=options.device)
+
+
+def agent_runs(options: TableOptions, cache: RunCache, agent: str, warm_start: str,
+               pretrained: RunRecord | None, label: str) -> list[RunRecord]:
+    """One agent run per seed of the table options, through the cache."""
+    return [cache.run(agent_config(options, agent, warm_start, pretrained, seed), f"{label}/seed{seed}")
+            for seed in options.all_seeds()]
+
+
+def metric_columns(splits: Sequence[str] = SPLITS) -> list[str]:
+    """paper_<split>_<metric>, ours_<split>_<metric> (mean over seeds), plus the SPL sd."""
+    columns = []
+    for split in splits:
+        for metric in METRICS:
+            columns += [f"paper_{split}_{metric}", f"ours_{split}_{metric}"]
+        columns.append(f"ours_{split}_SPL_sd")
+    return columns
+
+
+def metric_cells(runs: Sequence[RunRecord], paper: Mapping[str, Mapping[str, float]] | None,
+                 splits: Sequence[str] = SPLITS) -> dict[str, Any]:
+    """The metric cells of one row: the paper's (None where it has none) beside our mean
+    over the row's runs, and the sample sd of SPL."""
+    cells: dict[str, Any] = {}
+    for split in splits:
+        for metric in METRICS:
+            cells[f"paper_{split}_{metric}"] = paper[split][metric] if paper else None
+            cells[f"ours_{split}_{metric}"] = mean_and_spread([r.metric(split, metric) for r in runs])[0]
+        cells[f"ours_{split}_SPL_sd"] = mean_and_spread([r.metric(split, "SPL") for r in runs])[1]
+    return cells
+
+
+def per_seed_metric(rows: Mapping[str, Sequence[RunRecord]], split: str, metric: str) -> list[dict[str, float]]:
+    """[{row name: metric} for each seed] for `seed_verdicts`."""
+    n = len(next(iter(rows.values())))
+    return [{name: runs[i].metric(split, metric) for name, runs in rows.items()} for i in range(n)]
+
+
+def scale_note(options: TableOptions) -> str:
+    from altr.data.locate import data_dir_label
+
+    return (f"pre-training scale {options.scale} (seed {options.all_seeds()[0]}), agent scale "
+            f"{agent_scale(options)}, agent seeds {list(options.all_seeds())}, data={data_dir_label(options.data_dir)}; "
+            "greedy decoding, one trajectory per instruction, SR/SPL in %, PL/NE in metres")

@@ -1,0 +1,73 @@
+"""Table 6: the RCM agent with neither, the visual only, the language only or both encoders
+warm-started from the CMA+NVS pre-training run; val seen / unseen PL, NE, SR, SPL.
+
+    python -m paper_tables.table6_encoders [--data-dir DIR] [--scale default] [--seeds 0,1]
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from typing import Any
+
+from paper_tables.agent_runs import agent_runs, metric_cells, metric_columns, per_seed_metric, pretraining_run, scale_note
+from paper_tables.common import TableOptions, TableResult, check_ordering, parse_table_options, seed_verdicts, write_table
+from paper_tables.paper_numbers import TABLE6_ENCODER_ABLATION
+from paper_tables.run_cache import RunCache, RunRecord, run_entry
+
+NAME = "table6"
+TITLE = "Table 6: RCM with the visual and / or language encoder warm-started from CMA+NVS"
+# (row name, AgentConfig.warm_start, paper key (image, language))
+ROWS = (("neither", "none", (False, False)), ("visual only", "visual", (True, False)),
+        ("language only", "language", (False, True)), ("both", "both", (True, True)))
+# Table 5's rows (and Table 4's) first, so an interrupted run has the headline comparison.
+TRAINING_ORDER = ("neither", "both", "visual only", "language only")
+COLUMNS = ["encoders warm-started", *metric_columns(), "n_seeds", "run_keys", "wall_s"]
+CLAIM = "both encoders beat either alone (SPL)"
+CLAIM_PAIRS = (("both", "visual only"), ("both", "language only"))
+
+
+def table6_checks(ours: dict[str, float]) -> list:
+    paper = {name: TABLE6_ENCODER_ABLATION[key]["val_unseen"]["SPL"] for name, _, key in ROWS}
+    return [check_ordering(CLAIM, "val_unseen", CLAIM_PAIRS, paper, ours),
+            check_ordering("both beat neither (SPL)", "val_unseen", (("both", "neither"),), paper, ours)]
+
+
+def run(options: TableOptions, cache: RunCache) -> TableResult:
+    start = time.perf_counter()
+    source = pretraining_run(options, cache, "CMA+NVS")
+    records: dict[str, list[RunRecord]] = {}
+    for name, warm, _ in sorted(ROWS, key=lambda row: TRAINING_ORDER.index(row[0])):
+        label = "rcm/warm-none" if warm == "none" else f"rcm/warm-CMA+NVS{'' if warm == 'both' else '-' + warm}"
+        records[name] = agent_runs(options, cache, "rcm", warm, None if warm == "none" else source, label)
+    records = {name: records[name] for name, _, _ in ROWS}
+    rows: list[dict[str, Any]] = []
+    for name, _, key in ROWS:
+        runs = records[name]
+        rows.append({"encoders warm-started": name, **metric_cells(runs, TABLE6_ENCODER_ABLATION[key]),
+                     "n_seeds": len(runs), "run_keys": " ".join(r.key for r in runs),
+                     "wall_s": sum(r.wall_s for r in runs)})
+    ours = {row["encoders warm-started"]: row["ours_val_unseen_SPL"] for row in rows}
+    per_seed = per_seed_metric(records, "val_unseen", "SPL")
+    result = TableResult(
+        name=NAME, title=TITLE, columns=COLUMNS, rows=rows, checks=table6_checks(ours),
+        notes=["Warm-started encoders come from the CMA+NVS pre-training run (Table 3's) and train at "
+               "AgentConfig.lr_pretrained; the rest at lr. 'neither' and 'both' are the RCM rows of Table 5.",
+               f"Claims judged on the mean val-unseen SPL; per seed: {CLAIM}: "
+               f"{seed_verdicts(CLAIM_PAIRS, per_seed)}; both beat neither: "
+               f"{seed_verdicts((('both', 'neither'),), per_seed)}.",
+               scale_note(options)],
+        runs=[run_entry(r) for rs in records.values() for r in rs], wall_s=time.perf_counter() - start)
+    return write_table(result, options)
+
+
+def main(argv: Sequence[str] | None = None) -> TableResult:
+    options = parse_table_options(argv, NAME, "paper_tables.table6_encoders", TITLE)
+    result = run(options, RunCache(options.cache_dir, fresh=options.fresh))
+    print(result.markdown())
+    print(f"wrote {result.files['csv']}, {result.files['markdown']}")
+    return result
+
+
+if __name__ == "__main__":
+    main()
