@@ -1,9 +1,9 @@
 """What the agent tables (4, 5, 6 and Figure 4) share: the pre-training runs an agent warm
 starts from, the agent runs themselves (through the run cache), and their metric rows.
 
-Seeds: the pre-training runs are trained once, at the table's first seed (the paper warm
-starts from one CMA+NVS model); `--seeds` repeats the *agent* runs, which is where the
-claims of Tables 5 and 6 are judged. Scales: each pre-training scale has an agent scale
+Seeds: the pre-training runs are trained once, at `--seed` (the paper warm starts from one
+CMA+NVS model); `--seeds` repeats the *agent* runs, which is where the claims of Tables 5
+and 6 are judged (so `--seed 0 --seeds 1` trains agent seed 1 on pre-training seed 0). Scales: each pre-training scale has an agent scale
 (AGENT_SCALE); warm start is always from the pre-training run of the same table options,
 so Table 5's CMA+NVS rows and Table 6's reuse Table 3's CMA+NVS run.
 """
@@ -35,11 +35,10 @@ def agent_scale(options: TableOptions) -> str:
 
 def pretraining_run(options: TableOptions, cache: RunCache, name: str) -> RunRecord:
     """The pre-training run of one warm-start source ("CMA", "NVS" or "CMA+NVS"), all three
-    negative kinds, at the first seed: the same run as Table 3's row of that name."""
+    negative kinds, at `options.seed`: the same run as Table 3's row of that name."""
     tasks = PRETRAININGS[name]
-    seed = options.all_seeds()[0]
-    return cache.pretrain(dataclasses.replace(options, seed=seed, seeds=()), tasks, ALL_NEGATIVES,
-                          label=f"{'+'.join(tasks)}/PS+PR+RW/seed{seed}")
+    return cache.pretrain(dataclasses.replace(options, seeds=()), tasks, ALL_NEGATIVES,
+                          label=f"{'+'.join(tasks)}/PS+PR+RW/seed{options.seed}")
 
 
 def agent_config(options: TableOptions, agent: str, warm_start: str, pretrained: RunRecord | None, seed: int):
@@ -92,6 +91,6 @@ def per_seed_metric(rows: Mapping[str, Sequence[RunRecord]], split: str, metric:
 def scale_note(options: TableOptions) -> str:
     from altr.data.locate import data_dir_label
 
-    return (f"pre-training scale {options.scale} (seed {options.all_seeds()[0]}), agent scale "
+    return (f"pre-training scale {options.scale} (seed {options.seed}), agent scale "
             f"{agent_scale(options)}, agent seeds {list(options.all_seeds())}, data={data_dir_label(options.data_dir)}; "
             "greedy decoding, one trajectory per instruction, SR/SPL in %, PL/NE in metres")
