@@ -1,6 +1,6 @@
 """Regenerate the paper's tables and write results/REPORT.md.
 
-    python -m altr.reproduce [--data-dir DIR] [--scale default] [--tables 1,3,fig3] [--out DIR]
+    python -m altr.reproduce [--data-dir DIR] [--scale default] [--tables 1,3,fig3,4,5,6,fig4] [--out DIR]
 
 Runs the table scripts registered in `paper_tables.TABLES` in-process, sharing one run cache
 (<out>/runs/ unless --cache), so a configuration two tables need is trained once. Each
@@ -137,21 +137,27 @@ def report_markdown(outcomes: Sequence[TableOutcome], options: TableOptions,
                           else f"`{p}`" for p in outcome.result.files.values())
         lines += [render_markdown(outcome.result), f"Files: {files}; "
                   f"table wall time {outcome.wall_s:.0f} s.", ""]
-    runs, seen = [], set()
+    pretraining, agents, seen = [], [], set()
     for record in cache.used:
         if record.key in seen:
             continue
         seen.add(record.key)
         stale = record.git.get("revision") != git["revision"]
         curve = run_curves(record, options.out / CURVES_DIR)
-        runs.append({"run": record.label, "key": record.key, "train wall s": record.wall_s,
-                     "from cache": record.reused,
-                     "trained at git": record.git.get("revision", "?")[:10]
-                     + (" (other revision)" if stale else ""),
-                     "curves": f"[png]({curve.relative_to(options.out)})" if curve else None})
-    if runs:
-        lines += ["## Pre-training runs", "", markdown_table(
-            ["run", "key", "train wall s", "from cache", "trained at git", "curves"], runs), ""]
+        row = {"run": record.label, "key": record.key, "train wall s": record.wall_s,
+               "from cache": record.reused,
+               "trained at git": record.git.get("revision", "?")[:10] + (" (other revision)" if stale else ""),
+               "curves": f"[png]({curve.relative_to(options.out)})" if curve else None}
+        if record.val_metrics:  # an agent run
+            row.update({"unseen SR": record.metric("val_unseen", "SR"), "unseen SPL": record.metric("val_unseen", "SPL")})
+            agents.append(row)
+        else:
+            pretraining.append(row)
+    columns = ["run", "key", "train wall s", "from cache", "trained at git", "curves"]
+    if pretraining:
+        lines += ["## Pre-training runs", "", markdown_table(columns, pretraining), ""]
+    if agents:
+        lines += ["## Agent runs", "", markdown_table([*columns[:3], "unseen SR", "unseen SPL", *columns[3:]], agents), ""]
     return "\n".join(lines)
 
 

@@ -11,8 +11,10 @@ TABLES: dict[str, str] = {
     "1": "paper_tables.table1_negative_mining",
     "3": "paper_tables.table3_tasks",
     "fig3": "paper_tables.figure3_alignment",
+    "4": "paper_tables.table4_leaderboard",
     "5": "paper_tables.table5_agent_pretraining",
     "6": "paper_tables.table6_encoders",
+    "fig4": "paper_tables.figure4_trajectories",
     "ablation": "paper_tables.ablation_pretrain",
 }
-DEFAULT_TABLES: tuple[str, ...] = ("1", "3", "fig3", "5", "6")
+DEFAULT_TABLES: tuple[str, ...] = ("1", "3", "fig3", "4", "5", "6", "fig4")

@@ -94,3 +94,24 @@ def scale_note(options: TableOptions) -> str:
     return (f"pre-training scale {options.scale} (seed {options.seed}), agent scale "
             f"{agent_scale(options)}, agent seeds {list(options.all_seeds())}, data={data_dir_label(options.data_dir)}; "
             "greedy decoding, one trajectory per instruction, SR/SPL in %, PL/NE in metres")
+
+
+SPLIT_SHORT = {"val_seen": "seen", "val_unseen": "unseen"}
+
+
+def markdown_metric_columns(splits: Sequence[str] = SPLITS) -> list[str]:
+    return [f"{SPLIT_SHORT[split]} {metric}" for split in splits for metric in METRICS]
+
+
+def markdown_metric_cells(row: Mapping[str, Any], splits: Sequence[str] = SPLITS) -> dict[str, str]:
+    """"ours (paper)" per split and metric, from a row of `metric_cells`; SPL also shows the
+    sd over seeds when there are several."""
+    cells = {}
+    for split in splits:
+        for metric in METRICS:
+            ours, paper = row[f"ours_{split}_{metric}"], row.get(f"paper_{split}_{metric}")
+            text = f"{ours:.1f}"
+            if metric == "SPL" and row.get("n_seeds", 1) > 1:
+                text += f" ± {row[f'ours_{split}_SPL_sd']:.1f}"
+            cells[f"{SPLIT_SHORT[split]} {metric}"] = text + (f" ({paper:.1f})" if paper is not None else "")
+    return cells

@@ -199,6 +199,9 @@ class TableResult:
     runs: list[dict[str, Any]] = field(default_factory=list)
     files: dict[str, Path] = field(default_factory=dict)
     wall_s: float = 0.0
+    # A narrower view for the markdown (e.g. "ours (paper)" cells); the CSV keeps `columns`.
+    markdown_columns: list[str] | None = None
+    markdown_rows: list[dict[str, Any]] | None = None
 
     def markdown(self) -> str:
         return render_markdown(self)
@@ -236,8 +239,10 @@ def checks_markdown(checks: Sequence[OrderingCheck]) -> str:
 
 
 def render_markdown(result: TableResult, heading_level: int = 2) -> str:
-    parts = [f"{'#' * heading_level} {result.title}", "", markdown_table(result.columns,
-                                                                         result.rows)]
+    columns, rows = result.columns, result.rows
+    if result.markdown_columns is not None and result.markdown_rows is not None:
+        columns, rows = result.markdown_columns, result.markdown_rows
+    parts = [f"{'#' * heading_level} {result.title}", "", markdown_table(columns, rows)]
     if result.checks:
         parts += ["", "Orderings claimed by the paper (in brackets: the smallest winning gap; "
                   "negative when the claim fails):", "", checks_markdown(result.checks)]

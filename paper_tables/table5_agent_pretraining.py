@@ -15,13 +15,22 @@ from paper_tables.agent_runs import (
     PAPER_AGENT_KEYS,
     PRETRAININGS,
     agent_runs,
+    markdown_metric_cells,
+    markdown_metric_columns,
     metric_cells,
     metric_columns,
     per_seed_metric,
     pretraining_run,
     scale_note,
 )
-from paper_tables.common import TableOptions, TableResult, check_ordering, parse_table_options, seed_verdicts, write_table
+from paper_tables.common import (
+    TableOptions,
+    TableResult,
+    check_ordering,
+    parse_table_options,
+    seed_verdicts,
+    write_table,
+)
 from paper_tables.paper_numbers import TABLE5_TASK_ABLATION
 from paper_tables.run_cache import RunCache, RunRecord, run_entry
 
@@ -29,6 +38,7 @@ NAME = "table5"
 TITLE = "Table 5: agents warm-started from each pre-training task (val seen / unseen)"
 AGENTS = ("sf", "rcm")
 SOURCES = ("none", "CMA", "NVS", "CMA+NVS")
+KEY_COLUMNS = ["agent", "pre-training"]
 COLUMNS = ["agent", "pre-training", *metric_columns(), "n_seeds", "run_keys", "wall_s"]
 
 
@@ -80,7 +90,10 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
                "that row (all three negative kinds, the run of Table 3); 'none' trains them from scratch.",
                f"Claims judged on the mean val-unseen SPL; per seed: {verdicts}.",
                scale_note(options)],
-        runs=[run_entry(r) for rs in records.values() for r in rs], wall_s=time.perf_counter() - start)
+        runs=[run_entry(r) for rs in records.values() for r in rs], wall_s=time.perf_counter() - start,
+        markdown_columns=[*KEY_COLUMNS, *markdown_metric_columns(), "n_seeds"],
+        markdown_rows=[{**{k: row[k] for k in KEY_COLUMNS}, **markdown_metric_cells(row), "n_seeds": row["n_seeds"]}
+                       for row in rows])
     return write_table(result, options)
 
 

@@ -10,8 +10,24 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
-from paper_tables.agent_runs import agent_runs, metric_cells, metric_columns, per_seed_metric, pretraining_run, scale_note
-from paper_tables.common import TableOptions, TableResult, check_ordering, parse_table_options, seed_verdicts, write_table
+from paper_tables.agent_runs import (
+    agent_runs,
+    markdown_metric_cells,
+    markdown_metric_columns,
+    metric_cells,
+    metric_columns,
+    per_seed_metric,
+    pretraining_run,
+    scale_note,
+)
+from paper_tables.common import (
+    TableOptions,
+    TableResult,
+    check_ordering,
+    parse_table_options,
+    seed_verdicts,
+    write_table,
+)
 from paper_tables.paper_numbers import TABLE6_ENCODER_ABLATION
 from paper_tables.run_cache import RunCache, RunRecord, run_entry
 
@@ -22,6 +38,7 @@ ROWS = (("neither", "none", (False, False)), ("visual only", "visual", (True, Fa
         ("language only", "language", (False, True)), ("both", "both", (True, True)))
 # Table 5's rows (and Table 4's) first, so an interrupted run has the headline comparison.
 TRAINING_ORDER = ("neither", "both", "visual only", "language only")
+KEY_COLUMNS = ["encoders warm-started"]
 COLUMNS = ["encoders warm-started", *metric_columns(), "n_seeds", "run_keys", "wall_s"]
 CLAIM = "both encoders beat either alone (SPL)"
 CLAIM_PAIRS = (("both", "visual only"), ("both", "language only"))
@@ -57,7 +74,10 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
                f"{seed_verdicts(CLAIM_PAIRS, per_seed)}; both beat neither: "
                f"{seed_verdicts((('both', 'neither'),), per_seed)}.",
                scale_note(options)],
-        runs=[run_entry(r) for rs in records.values() for r in rs], wall_s=time.perf_counter() - start)
+        runs=[run_entry(r) for rs in records.values() for r in rs], wall_s=time.perf_counter() - start,
+        markdown_columns=[*KEY_COLUMNS, *markdown_metric_columns(), "n_seeds"],
+        markdown_rows=[{**{k: row[k] for k in KEY_COLUMNS}, **markdown_metric_cells(row), "n_seeds": row["n_seeds"]}
+                       for row in rows])
     return write_table(result, options)
 
 

@@ -131,6 +131,27 @@ def test_evaluate_writes_a_results_file_that_altr_eval_scores(sf_run, smoke_data
     assert len(json.loads(test_file.read_text())) == len(DataDir(smoke_data_dir).instructions("test"))
 
 
+@pytest.mark.slow
+def test_a_finished_run_leaves_results_files_that_score_as_its_final_metrics(sf_run, smoke_data_dir):
+    from altr.agents.trainer import results_file_name
+    from altr.eval import METRIC_KEYS
+
+    cfg = sf_run.config
+    for split in BOTH:
+        results = sf_run.out_dir / results_file_name(split)
+        items = json.loads(results.read_text())
+        assert len(items) == cfg.val_max_instructions
+        ids = {i.instr_id for i in DataDir(smoke_data_dir).instructions(split)[: cfg.val_max_instructions]}
+        assert {item["instr_id"] for item in items} == ids
+        from altr.eval import evaluate
+
+        instr = DataDir(smoke_data_dir).instructions(split)[: cfg.val_max_instructions]
+        by_id = {item["instr_id"]: [step[0] for step in item["trajectory"]] for item in items}
+        rescored = evaluate(DataDir(smoke_data_dir).world, instr, [by_id[i.instr_id] for i in instr])
+        for key in METRIC_KEYS:
+            assert sf_run.val_metrics[f"{split}/{key}"] == pytest.approx(rescored[key]), key
+
+
 @pytest.mark.parametrize("agent", ["sf", "rcm"])
 def test_resume_is_bit_exact(agent, smoke_data_dir, tmp_path):
     tiny = dict(agent=agent, steps=6, checkpoint_every=3, log_every=3, bc_warmup_steps=2, bc_k0=1.0,

@@ -11,7 +11,12 @@ import torch
 from altr.agents.config import AgentConfig
 from altr.agents.env import PanoramicEnv
 from altr.agents.navigator import Navigator, NavigatorConfig
-from altr.agents.trainer import CHECKPOINT_FORMAT, AgentData, greedy_trajectories, write_results_file
+from altr.agents.trainer import (
+    CHECKPOINT_FORMAT,
+    AgentData,
+    greedy_trajectories,
+    write_results_file,
+)
 from altr.training import read_checkpoint
 
 

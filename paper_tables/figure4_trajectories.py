@@ -1,0 +1,187 @@
+"""Figure 4: top-down views of val-unseen episodes: the reference path, the path of the RCM
+agent without pre-training and the path of ALTR (RCM warm-started from CMA+NVS).
+
+    python -m paper_tables.figure4_trajectories [--data-dir DIR] [--scale default] [--examples 4]
+
+The graph is drawn from the viewpoint positions (x, y) of the house's connectivity file,
+the instruction is the caption. Which episodes: the paper shows ones where ALTR succeeds and
+the baseline does not; we take the first val-unseen instructions (in file order) of that
+kind, then, if there are too few, ones where both succeed, then the rest, so the choice is
+fixed by the data and the two runs, never by hand. Beside the pictures the table counts the
+four outcomes over all of val unseen, which is what the anecdotes stand for.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import textwrap
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from paper_tables.agent_runs import agent_runs, pretraining_run, scale_note
+from paper_tables.common import (
+    OrderingCheck,
+    TableOptions,
+    TableResult,
+    parse_table_options,
+    write_csv,
+    write_table,
+)
+from paper_tables.run_cache import RunCache, RunRecord, run_entry
+
+NAME = "figure4"
+TITLE = "Figure 4: val-unseen trajectories, RCM without pre-training vs ALTR"
+COLUMNS = ["outcome", "episodes", "share"]
+EXAMPLE_COLUMNS = ["panel", "instr_id", "scan", "outcome", "baseline_NE", "altr_NE", "instruction"]
+OUTCOMES = ("ALTR only", "both", "baseline only", "neither")  # which agent(s) stop within 3 m
+DEFAULT_EXAMPLES = 4
+SPLIT = "val_unseen"
+COLOURS = {"reference": "#2b2b2b", "baseline": "#d62728", "altr": "#1f77b4"}
+DPI = 100
+
+
+def results_of(record: RunRecord, split: str = SPLIT) -> dict[str, list[str]]:
+    """instr_id -> viewpoints of the run's results file for `split` (written by the trainer)."""
+    from altr.agents.trainer import results_file_name
+    from altr.eval import load_results
+
+    path = record.run_dir / results_file_name(split)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: the agent run has no {split} results file (trained before runs wrote "
+                                "one? retrain with --fresh)")
+    return load_results(path)
+
+
+def outcome(baseline_success: bool, altr_success: bool) -> str:
+    if altr_success and not baseline_success:
+        return "ALTR only"
+    if altr_success and baseline_success:
+        return "both"
+    if baseline_success:
+        return "baseline only"
+    return "neither"
+
+
+def choose_examples(outcomes: Sequence[str], n: int) -> list[int]:
+    """Indices of the episodes to draw: OUTCOMES in order of preference, file order within."""
+    chosen: list[int] = []
+    for kind in OUTCOMES:
+        chosen += [i for i, o in enumerate(outcomes) if o == kind][: n - len(chosen)]
+        if len(chosen) == n:
+            break
+    return chosen
+
+
+def draw_episode(ax: Any, world: Any, scan: str, paths: dict[str, list[str]], caption: str, title: str) -> None:
+    positions = world.positions(scan)
+    for a, b in world.edges(scan):
+        ax.plot(positions[[a, b], 0], positions[[a, b], 1], color="#cccccc", lw=0.6, zorder=1)
+    ax.scatter(positions[:, 0], positions[:, 1], s=4, color="#999999", zorder=2)
+    offsets = {"reference": 0.0, "baseline": 0.12, "altr": -0.12}  # so overlapping paths stay visible
+    labels = {"reference": "reference", "baseline": "no pre-training", "altr": "ALTR"}
+    for name, path in paths.items():
+        xy = positions[world.indices_of(scan, path)][:, :2] + offsets[name]
+        ax.plot(xy[:, 0], xy[:, 1], color=COLOURS[name], lw=2.2 if name == "reference" else 1.6,
+                ls="-" if name == "reference" else "--", marker="o", ms=3, label=labels[name], zorder=3)
+    start = positions[world.index_of(scan, paths["reference"][0])]
+    goal = positions[world.index_of(scan, paths["reference"][-1])]
+    ax.scatter([start[0]], [start[1]], marker="s", s=50, color="#2ca02c", zorder=4, label="start")
+    ax.scatter([goal[0]], [goal[1]], marker="*", s=120, color="#ff7f0e", zorder=4, label="goal")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.set_title(title, fontsize=9)
+    ax.set_xlabel("\n".join(textwrap.wrap(caption, 70)[:6]), fontsize=7)
+
+
+def plot(world: Any, episodes: Sequence[dict[str, Any]], path: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cols = min(2, len(episodes))
+    rows = math.ceil(len(episodes) / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(6.5 * cols, 6.0 * rows), squeeze=False)
+    for ax, episode in zip(axes.flat, episodes, strict=False):
+        draw_episode(ax, world, episode["scan"], episode["paths"], episode["instruction"],
+                     f"({episode['panel']}) {episode['instr_id']}: {episode['outcome']}")
+    for ax in list(axes.flat)[len(episodes):]:
+        ax.axis("off")
+    axes.flat[0].legend(loc="best", fontsize=7)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return path
+
+
+def run(options: TableOptions, cache: RunCache, n_examples: int = DEFAULT_EXAMPLES) -> TableResult:
+    import altr_core
+    from altr.data import DataDir
+
+    start = time.perf_counter()
+    source = pretraining_run(options, cache, "CMA+NVS")
+    first = dataclasses.replace(options, seeds=())
+    baseline = agent_runs(first, cache, "rcm", "none", None, "rcm/warm-none")[0]
+    altr = agent_runs(first, cache, "rcm", "both", source, "rcm/warm-CMA+NVS")[0]
+    data = DataDir(options.data_dir)
+    ours = {"baseline": results_of(baseline), "altr": results_of(altr)}
+    # The instructions both runs validated on (all of the split unless the preset caps them).
+    instructions = [i for i in data.instructions(SPLIT) if all(i.instr_id in r for r in ours.values())]
+    if not instructions:
+        raise ValueError(f"the two agent runs share no {SPLIT} instruction in their results files")
+    success = {}
+    for name, results in ours.items():
+        scores = altr_core.episode_metrics(data.world, [i.scan for i in instructions],
+                                           [results[i.instr_id] for i in instructions], [list(i.path) for i in instructions])
+        success[name] = [bool(s) for s in scores["success"]]
+        success[f"{name}_ne"] = list(scores["nav_error"])
+    outcomes = [outcome(b, a) for b, a in zip(success["baseline"], success["altr"], strict=True)]
+    rows = [{"outcome": kind, "episodes": outcomes.count(kind), "share": 100.0 * outcomes.count(kind) / len(outcomes)}
+            for kind in OUTCOMES]
+    examples = []
+    for panel, index in zip("abcdefgh", choose_examples(outcomes, n_examples), strict=False):
+        ins = instructions[index]
+        examples.append({"panel": panel, "instr_id": ins.instr_id, "scan": ins.scan, "outcome": outcomes[index],
+                         "baseline_NE": float(success["baseline_ne"][index]), "altr_NE": float(success["altr_ne"][index]),
+                         "instruction": ins.text,
+                         "paths": {"reference": list(ins.path), "baseline": ours["baseline"][ins.instr_id],
+                                   "altr": ours["altr"][ins.instr_id]}})
+    options.out.mkdir(parents=True, exist_ok=True)
+    png = plot(data.world, examples, options.out / f"{NAME}.png")
+    write_csv(options.out / f"{NAME}_examples.csv", EXAMPLE_COLUMNS, [{k: e[k] for k in EXAMPLE_COLUMNS} for e in examples])
+    (options.out / f"{NAME}_examples.json").write_text(json.dumps(examples, indent=1))
+    counts = {kind: outcomes.count(kind) for kind in OUTCOMES}
+    margin = float(counts["ALTR only"] - counts["baseline only"])
+    check = OrderingCheck(claim="ALTR reaches goals the baseline misses more often than the reverse",
+                          split=SPLIT, paper_holds=True, ours_holds=margin > 0, paper_margin=float("nan"),
+                          ours_margin=margin, margin_format="+.0f")
+    result = TableResult(
+        name=NAME, title=TITLE, columns=COLUMNS, rows=rows, checks=[check],
+        notes=[f"Outcomes over the {len(outcomes)} {SPLIT} instructions both runs validated on (success: stopping "
+               "within 3 m of the goal); "
+               "the paper's Figure 4 is qualitative, so its side of the check is a reading of the figure.",
+               f"Panels ({', '.join(e['panel'] + ': ' + e['instr_id'] for e in examples)}) chosen by outcome "
+               f"in the order {', '.join(OUTCOMES)}, file order within; `{png.name}`, `{NAME}_examples.csv`.",
+               scale_note(first)],
+        runs=[run_entry(r) for r in (baseline, altr)], wall_s=time.perf_counter() - start)
+    result = write_table(result, options)
+    result.files["figure"] = png
+    return result
+
+
+def main(argv: Sequence[str] | None = None) -> TableResult:
+    options = parse_table_options(argv, NAME, "paper_tables.figure4_trajectories", TITLE)
+    result = run(options, RunCache(options.cache_dir, fresh=options.fresh))
+    print(result.markdown())
+    print(f"wrote {result.files['csv']}, {result.files['figure']}")
+    return result
+
+
+if __name__ == "__main__":
+    main()

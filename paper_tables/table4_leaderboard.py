@@ -1,0 +1,105 @@
+"""Table 4: the published R2R leaderboard (test split, single run, no beam search) beside our
+ALTR agent (RCM warm-started from CMA+NVS) and our RCM without pre-training on val unseen,
+and our test-split submission file.
+
+    python -m paper_tables.table4_leaderboard [--data-dir DIR] [--scale default]
+
+Our agents are scored on val unseen only: the test split has no goals, so no test score is
+computed here. The submission file (official results format) is what the leaderboard takes.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Sequence
+from typing import Any
+
+from paper_tables.agent_runs import METRICS, agent_runs, agent_scale, pretraining_run, scale_note
+from paper_tables.common import (
+    TableOptions,
+    TableResult,
+    check_ordering,
+    parse_table_options,
+    write_table,
+)
+from paper_tables.paper_numbers import TABLE4_TEST, TABLE5_TASK_ABLATION
+from paper_tables.run_cache import RunCache, RunRecord, run_entry
+
+NAME = "table4"
+TITLE = "Table 4: the R2R leaderboard (paper, test) beside our agents (val unseen)"
+COLUMNS = ["agent", "source", "split", *METRICS]
+SUBMISSION_NAME = "altr_test_submission.json"
+RANDOM_SEED = 0
+
+
+def random_agent_row(options: TableOptions) -> dict[str, Any]:
+    """Our seeded random agent on val unseen, through the same environment (and step limit)
+    and evaluator as the trained agents."""
+    from altr.agents.config import AgentConfig
+    from altr.agents.env import PanoramicEnv
+    from altr.agents.random_agent import random_trajectories
+    from altr.data import DataDir, FeatureTable
+    from altr.eval import evaluate
+
+    data = DataDir(options.data_dir)
+    instructions = data.instructions("val_unseen")
+    table = FeatureTable(data.features("objects"), data.world, sorted(data.scans("val_unseen")), 1024)
+    env = PanoramicEnv(data.world, table, max_steps=AgentConfig.preset(agent_scale(options)).max_steps)
+    trajectories = random_trajectories(env, instructions, seed=RANDOM_SEED)
+    metrics = evaluate(data.world, instructions, [t["trajectory"] for t in trajectories])
+    return {"agent": "Random (ours)", "source": "ours", "split": "val_unseen", **{m: metrics[m] for m in METRICS}}
+
+
+def write_submission(record: RunRecord, options: TableOptions) -> Any:
+    """Greedy decoding of the test split by the ALTR run, in the official results format."""
+    from altr.agents.evaluate import evaluate_split
+
+    path = options.out / SUBMISSION_NAME
+    evaluate_split(record.run_dir, "test", options.data_dir, path, device=options.device)
+    return path
+
+
+def run(options: TableOptions, cache: RunCache) -> TableResult:
+    start = time.perf_counter()
+    source = pretraining_run(options, cache, "CMA+NVS")
+    first = dataclasses.replace(options, seeds=())  # one agent run each: the leaderboard is single-run
+    baseline = agent_runs(first, cache, "rcm", "none", None, "rcm/warm-none")[0]
+    altr = agent_runs(first, cache, "rcm", "both", source, "rcm/warm-CMA+NVS")[0]
+    rows: list[dict[str, Any]] = [{"agent": name, "source": "paper", "split": "test", **values}
+                                  for name, values in TABLE4_TEST.items()]
+    rows.append(random_agent_row(options))
+    for name, record in (("RCM, no pre-training (ours)", baseline), ("ALTR (ours)", altr)):
+        rows.append({"agent": name, "source": "ours", "split": "val_unseen",
+                     **{m: record.metric("val_unseen", m) for m in METRICS}})
+    submission = write_submission(altr, options)
+    paper = {"ALTR": TABLE5_TASK_ABLATION[("rcm", True, True)]["val_unseen"]["SPL"],
+             "RCM": TABLE5_TASK_ABLATION[("rcm", False, False)]["val_unseen"]["SPL"]}
+    ours = {"ALTR": altr.metric("val_unseen", "SPL"), "RCM": baseline.metric("val_unseen", "SPL")}
+    result = TableResult(
+        name=NAME, title=TITLE, columns=COLUMNS, rows=rows,
+        checks=[check_ordering("ALTR beats RCM without pre-training (SPL; paper: Table 5's val-unseen rows)",
+                               "val_unseen", (("ALTR", "RCM"),), paper, ours)],
+        notes=["Paper rows: the R2R test leaderboard as printed in the paper. Our rows: val unseen, "
+               "one run each (seed --seed); the test split has no goals, so we give no test score.",
+               f"Our test submission (greedy, one trajectory per instruction): `{submission.name}` "
+               "beside this table; submit it to the R2R leaderboard for a test score.",
+               "ALTR here is RCM warm-started from CMA+NVS trained on R2R train only; the paper's "
+               "also trains on the speaker-augmented data (a later issue).",
+               scale_note(first)],
+        runs=[run_entry(r) for r in (baseline, altr)], wall_s=time.perf_counter() - start)
+    result = write_table(result, options)
+    result.files["submission"] = submission
+    return result
+
+
+def main(argv: Sequence[str] | None = None) -> TableResult:
+    options = parse_table_options(argv, NAME, "paper_tables.table4_leaderboard", TITLE)
+    result = run(options, RunCache(options.cache_dir, fresh=options.fresh))
+    print(result.markdown())
+    print(f"wrote {result.files['csv']}, {result.files['markdown']}, {result.files['submission']}")
+    return result
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,173 @@
+"""Tables 4, 5, 6 and Figure 4: their claims on the paper's numbers, the choice of Figure 4's
+episodes, agent runs in the run cache (keyed by the pre-training run they warm start from),
+adopting a run trained outside the cache, and the four scripts end to end on the smoke world
+with the real trainers (shrunk: this checks the plumbing, not learning)."""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+
+import matplotlib.image
+import pytest
+
+from altr.agents.config import AgentConfig
+from paper_tables import figure4_trajectories, table4_leaderboard, table5_agent_pretraining, table6_encoders
+from paper_tables.common import TableOptions
+from paper_tables.paper_numbers import TABLE5_TASK_ABLATION, TABLE6_ENCODER_ABLATION
+from paper_tables.run_cache import RunCache, config_key, pretrain_config
+
+
+def paper_table5_spl() -> dict[str, float]:
+    return {f"{agent}/{source}": table5_agent_pretraining.paper_row(agent, source)["val_unseen"]["SPL"]
+            for agent in table5_agent_pretraining.AGENTS for source in table5_agent_pretraining.SOURCES}
+
+
+def test_table5_claims_hold_on_the_papers_numbers_and_fail_when_reversed():
+    paper = paper_table5_spl()
+    assert all(c.paper_holds and c.ours_holds for c in table5_agent_pretraining.table5_checks(paper))
+    flipped = {**paper, "rcm/CMA+NVS": paper["rcm/none"] - 1.0, "sf/NVS": paper["sf/none"] + 1.0}
+    verdicts = {c.claim: c.ours_holds for c in table5_agent_pretraining.table5_checks(flipped)}
+    assert [k for k, v in verdicts.items() if not v] == [
+        "Speaker-Follower: NVS alone does not help (no pre-training >= NVS, SPL)",
+        "RCM: CMA+NVS warm start beats no pre-training (SPL)"]
+
+
+def test_table6_claim_needs_both_encoders_to_beat_each_single_one():
+    paper = {name: TABLE6_ENCODER_ABLATION[key]["val_unseen"]["SPL"] for name, _, key in table6_encoders.ROWS}
+    assert all(c.ours_holds for c in table6_encoders.table6_checks(paper))
+    ours = {**paper, "language only": paper["both"] + 0.1}
+    claim = table6_encoders.table6_checks(ours)[0]
+    assert not claim.ours_holds and claim.ours_margin == pytest.approx(-0.1)
+
+
+def test_paper_rows_map_to_the_recorded_numbers():
+    assert table5_agent_pretraining.paper_row("rcm", "CMA+NVS") is TABLE5_TASK_ABLATION[("rcm", True, True)]
+    assert table5_agent_pretraining.paper_row("sf", "NVS") is TABLE5_TASK_ABLATION[("speaker_follower", False, True)]
+
+
+def test_figure4_outcomes_and_the_choice_of_episodes():
+    assert figure4_trajectories.outcome(False, True) == "ALTR only"
+    assert figure4_trajectories.outcome(True, True) == "both"
+    assert figure4_trajectories.outcome(True, False) == "baseline only"
+    assert figure4_trajectories.outcome(False, False) == "neither"
+    outcomes = ["neither", "both", "ALTR only", "baseline only", "both", "ALTR only"]
+    assert figure4_trajectories.choose_examples(outcomes, 3) == [2, 5, 1]
+    assert figure4_trajectories.choose_examples(outcomes, 6) == [2, 5, 1, 4, 3, 0]
+    assert figure4_trajectories.choose_examples(outcomes, 9) == [2, 5, 1, 4, 3, 0]
+
+
+def test_agent_run_key_follows_the_pretraining_run_not_the_cache_location(tmp_path):
+    def cfg(pretrained: str) -> AgentConfig:
+        return AgentConfig.preset("smoke", warm_start="both", pretrained=pretrained, data_dir="d", out_dir="o")
+
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert config_key(cfg(str(a / "k1")), a) == config_key(cfg(str(b / "k1")), b)
+    assert config_key(cfg(str(a / "k1")), a) != config_key(cfg(str(a / "k2")), a)
+    outside = str(tmp_path / "elsewhere" / "k1")
+    assert config_key(cfg(outside), a) != config_key(cfg(str(a / "k1")), a)
+
+
+class ShrunkRuns(RunCache):
+    """The run cache with every agent run shrunk to a few steps and validation instructions."""
+
+    def run(self, cfg, label):
+        if isinstance(cfg, AgentConfig):
+            cfg = dataclasses.replace(cfg, steps=8, batch_size=4, log_every=4, checkpoint_every=8, bc_warmup_steps=4,
+                                      val_max_instructions=10, progress=False)
+        return super().run(cfg, label)
+
+
+def tiny_pretraining(options, tasks, negatives):
+    cfg = pretrain_config(options, tasks, negatives)
+    return dataclasses.replace(cfg, steps=4, batch_instructions=4, log_every=2, checkpoint_every=4,
+                               val_max_instructions=8, progress=False)
+
+
+@pytest.fixture(scope="module")
+def agent_tables(smoke_data_dir, tmp_path_factory):
+    root = tmp_path_factory.mktemp("agent_tables")
+    options = TableOptions(data_dir=smoke_data_dir, out=root, cache_dir=root / "runs", scale="smoke", device="cpu",
+                           seeds=(0, 1))
+    cache = ShrunkRuns(options.cache_dir, make_config=tiny_pretraining)
+    results = {}
+    for module in (table5_agent_pretraining, table6_encoders, table4_leaderboard, figure4_trajectories):
+        results[module.NAME] = module.run(dataclasses.replace(options, out=root / module.NAME), cache)
+    return results, cache
+
+
+def test_table5_trains_every_agent_and_source_per_seed(agent_tables):
+    results, cache = agent_tables
+    table = results["table5"]
+    assert [(r["agent"], r["pre-training"]) for r in table.rows] == [
+        (a, s) for a in ("Speaker-Follower", "RCM") for s in ("none", "CMA", "NVS", "CMA+NVS")]
+    for row in table.rows:
+        assert row["n_seeds"] == 2 and len(row["run_keys"].split()) == 2
+        for split in ("val_seen", "val_unseen"):
+            assert 0.0 <= row[f"ours_{split}_SR"] <= 100.0 and row[f"ours_{split}_PL"] >= 0.0
+    assert len(table.checks) == 4
+    with table.files["csv"].open() as handle:
+        assert len(list(csv.DictReader(handle))) == 8
+    assert "seen SPL" in table.files["markdown"].read_text()
+
+
+def test_table6_shares_its_none_and_both_rows_with_table5(agent_tables):
+    results, _ = agent_tables
+    t5 = {(r["agent"], r["pre-training"]): r["run_keys"] for r in results["table5"].rows}
+    t6 = {r["encoders warm-started"]: r["run_keys"] for r in results["table6"].rows}
+    assert t6["neither"] == t5[("RCM", "none")] and t6["both"] == t5[("RCM", "CMA+NVS")]
+    assert len({t6["visual only"], t6["language only"], t6["both"]}) == 3
+    reused = {r["label"]: r["reused"] for r in results["table6"].runs}
+    assert reused["rcm/warm-none/seed0"] and not reused["rcm/warm-CMA+NVS-visual/seed0"]
+
+
+def test_table4_lists_the_leaderboard_beside_ours_and_writes_a_test_submission(agent_tables, smoke_data_dir):
+    from altr.data import DataDir
+
+    results, _ = agent_tables
+    table = results["table4"]
+    ours = [r for r in table.rows if r["source"] == "ours"]
+    assert [r["agent"] for r in ours] == ["Random (ours)", "RCM, no pre-training (ours)", "ALTR (ours)"]
+    assert all(r["split"] == "val_unseen" for r in ours)
+    assert all(r["split"] == "test" for r in table.rows if r["source"] == "paper")
+    submission = json.loads(table.files["submission"].read_text())
+    test_ids = {i.instr_id for i in DataDir(smoke_data_dir).instructions("test")}
+    assert {item["instr_id"] for item in submission} == test_ids
+    assert all(len(step) == 3 for item in submission for step in item["trajectory"])
+
+
+def test_figure4_draws_the_chosen_episodes_and_counts_all_outcomes(agent_tables):
+    results, _ = agent_tables
+    figure = results["figure4"]
+    counts = {r["outcome"]: r["episodes"] for r in figure.rows}
+    assert set(counts) == set(figure4_trajectories.OUTCOMES)
+    assert sum(counts.values()) == 10  # the shrunk runs validate on the first 10 instructions
+    image = matplotlib.image.imread(figure.files["figure"])
+    assert image.ndim == 3 and image.shape[0] > 100
+    examples = json.loads((figure.files["figure"].parent / "figure4_examples.json").read_text())
+    assert len(examples) == figure4_trajectories.DEFAULT_EXAMPLES
+    order = [figure4_trajectories.OUTCOMES.index(e["outcome"]) for e in examples]
+    assert order == sorted(order)
+    for e in examples:
+        assert e["paths"]["reference"][0] == e["paths"]["baseline"][0] == e["paths"]["altr"][0]
+
+
+def test_adopting_an_outside_run_checks_its_config(smoke_data_dir, tmp_path):
+    from altr.pretrain import train
+
+    options = TableOptions(data_dir=smoke_data_dir, out=tmp_path, cache_dir=tmp_path / "cache", scale="smoke",
+                           device="cpu")
+    cfg = dataclasses.replace(tiny_pretraining(options, ("cma", "nvs"), ("ps", "pr", "rw")),
+                              out_dir=str(tmp_path / "outside"))
+    trained = train(cfg)
+    cache = RunCache(options.cache_dir)
+    record = cache.adopt(cfg, tmp_path / "outside", label="cma+nvs")
+    assert record.key == config_key(cfg, options.cache_dir)
+    assert record.val_auc == pytest.approx(trained.val_auc) and record.run_dir == (tmp_path / "outside").resolve()
+    again = RunCache(options.cache_dir, train_fn=lambda c: pytest.fail("an adopted run is not retrained"))
+    assert again.run(cfg, "cma+nvs").reused
+    with pytest.raises(ValueError, match="seed=0 .table: 3"):
+        cache.adopt(dataclasses.replace(cfg, seed=3), tmp_path / "outside", label="x")
+    with pytest.raises(FileNotFoundError, match="no result.json"):
+        cache.adopt(cfg, tmp_path / "nowhere", label="x")
