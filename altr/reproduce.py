@@ -97,10 +97,10 @@ def reproduce(options: TableOptions, tables: Sequence[str], cache: RunCache,
               echo: bool = True) -> list[TableOutcome]:
     outcomes = []
     for key in tables:
-        module = table_module(key)
-        table_options = dataclasses.replace(options, out=options.out / module.NAME)
         start = time.perf_counter()
         try:
+            module = table_module(key)
+            table_options = dataclasses.replace(options, out=options.out / module.NAME)
             result, error = module.run(table_options, cache), None
         except Exception:  # one broken table must not hide the others' numbers
             result, error = None, traceback.format_exc()

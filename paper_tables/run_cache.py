@@ -18,12 +18,14 @@ stored config must equal the one the tables would build, and the record points a
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import fcntl
 import hashlib
 import json
 import os
 import shutil
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -180,6 +182,19 @@ def history_summary(history: Sequence[dict[str, Any]]) -> dict[str, float]:
             "data_s": data_s, "model_s": model_s}
 
 
+@contextlib.contextmanager
+def _locked(path: Path) -> Iterator[None]:
+    """An exclusive advisory lock (flock) on `path`, held for the block; released by the OS
+    if the process dies, so a killed run never leaves the cache locked."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
 class RunCache:
     """`cache.run(cfg, label)` trains `cfg` unless a finished run with the same key exists."""
 
@@ -215,10 +230,13 @@ class RunCache:
         key = config_key(cfg, self.root)
         run_dir = self.root / key
         record_path = run_dir / "run.json"
-        reuse = record_path.is_file() and not (self.fresh and key not in self._fresh_done)
-        record = self._load(record_path, label) if reuse else None
-        if record is None:
-            record = self._train_and_store(cfg, key, label, run_dir)
+        # One process trains a key at a time: a second one (another table script sharing the
+        # cache) waits on the lock, then finds the finished record and reuses it.
+        with _locked(self.root / f"{key}.lock"):
+            reuse = record_path.is_file() and not (self.fresh and key not in self._fresh_done)
+            record = self._load(record_path, label) if reuse else None
+            if record is None:
+                record = self._train_and_store(cfg, key, label, run_dir)
         self.used.append(record)
         return record
 

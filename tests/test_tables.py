@@ -165,6 +165,28 @@ def test_run_cache_trains_once_per_config_and_reuses_across_instances(tmp_path):
     assert len(trainer.calls) == 2 and not other.reused and other.key != first.key
 
 
+def test_two_processes_sharing_a_cache_train_a_config_once(tmp_path):
+    import threading
+    import time
+
+    trainer = FakeTrainer()
+
+    def slow_trainer(cfg):
+        time.sleep(0.3)  # long enough for the second cache to ask while the first trains
+        return trainer(cfg)
+
+    cfg = FakeConfig(data_dir=tmp_path / "w", out_dir=tmp_path / "ignored")
+    records = []
+    threads = [threading.Thread(target=lambda: records.append(RunCache(tmp_path / "runs", train_fn=slow_trainer)
+                                                              .run(cfg, "a"))) for _ in range(2)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert len(trainer.calls) == 1
+    assert sorted(r.reused for r in records) == [False, True]
+
+
 def test_run_cache_key_ignores_out_dir_only():
     base = FakeConfig(data_dir=Path("/d"), out_dir=Path("/o1"))
     assert config_key(base) == config_key(FakeConfig(data_dir=Path("/d"), out_dir=Path("/o2")))
