@@ -13,7 +13,12 @@ import matplotlib.image
 import pytest
 
 from altr.agents.config import AgentConfig
-from paper_tables import figure4_trajectories, table4_leaderboard, table5_agent_pretraining, table6_encoders
+from paper_tables import (
+    figure4_trajectories,
+    table4_leaderboard,
+    table5_agent_pretraining,
+    table6_encoders,
+)
 from paper_tables.common import TableOptions
 from paper_tables.paper_numbers import TABLE5_TASK_ABLATION, TABLE6_ENCODER_ABLATION
 from paper_tables.run_cache import RunCache, config_key, pretrain_config
