@@ -4,7 +4,8 @@ agent without pre-training and the path of ALTR (RCM warm-started from CMA+NVS).
     python -m paper_tables.figure4_trajectories [--data-dir DIR] [--scale default] [--examples 4]
 
 The graph is drawn from the viewpoint positions (x, y) of the house's connectivity file,
-the instruction is the caption. Which episodes: the paper shows ones where ALTR succeeds and
+only the floors the episode walks on and only around its paths; the instruction is the
+caption. Which episodes: the paper shows ones where ALTR succeeds and
 the baseline does not; we take the first val-unseen instructions (in file order) of that
 kind, then, if there are too few, ones where both succeed, then the rest, so the choice is
 fixed by the data and the two runs, never by hand. Beside the pictures the table counts the
@@ -76,11 +77,24 @@ def choose_examples(outcomes: Sequence[str], n: int) -> list[int]:
     return chosen
 
 
+FLOOR_MARGIN = 1.5  # metres above / below the episode's viewpoints that still count as its floor(s)
+VIEW_MARGIN = 4.0  # metres of graph shown around the episode's paths
+
+
 def draw_episode(ax: Any, world: Any, scan: str, paths: dict[str, list[str]], caption: str, title: str) -> None:
+    import numpy as np
+
     positions = world.positions(scan)
+    on_paths = positions[np.concatenate([world.indices_of(scan, p) for p in paths.values()])]
+    # Only the floors the episode walks on (houses have several), and only around its paths.
+    low, high = on_paths[:, 2].min() - FLOOR_MARGIN, on_paths[:, 2].max() + FLOOR_MARGIN
+    shown = (positions[:, 2] >= low) & (positions[:, 2] <= high)
     for a, b in world.edges(scan):
-        ax.plot(positions[[a, b], 0], positions[[a, b], 1], color="#cccccc", lw=0.6, zorder=1)
-    ax.scatter(positions[:, 0], positions[:, 1], s=4, color="#999999", zorder=2)
+        if shown[a] and shown[b]:
+            ax.plot(positions[[a, b], 0], positions[[a, b], 1], color="#cccccc", lw=0.6, zorder=1)
+    ax.scatter(positions[shown, 0], positions[shown, 1], s=4, color="#999999", zorder=2)
+    ax.set_xlim(on_paths[:, 0].min() - VIEW_MARGIN, on_paths[:, 0].max() + VIEW_MARGIN)
+    ax.set_ylim(on_paths[:, 1].min() - VIEW_MARGIN, on_paths[:, 1].max() + VIEW_MARGIN)
     offsets = {"reference": 0.0, "baseline": 0.12, "altr": -0.12}  # so overlapping paths stay visible
     labels = {"reference": "reference", "baseline": "no pre-training", "altr": "ALTR"}
     for name, path in paths.items():
@@ -91,7 +105,7 @@ def draw_episode(ax: Any, world: Any, scan: str, paths: dict[str, list[str]], ca
     goal = positions[world.index_of(scan, paths["reference"][-1])]
     ax.scatter([start[0]], [start[1]], marker="s", s=50, color="#2ca02c", zorder=4, label="start")
     ax.scatter([goal[0]], [goal[1]], marker="*", s=120, color="#ff7f0e", zorder=4, label="goal")
-    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_aspect("equal", adjustable="box")
     ax.set_xticks([])
     ax.set_yticks([])
     ax.set_title(title, fontsize=9)
