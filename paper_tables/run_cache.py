@@ -57,6 +57,10 @@ def resolved_config_dict(cfg: Any) -> dict[str, Any]:
     fields = {f.name: _plain(getattr(cfg, f.name)) for f in dataclasses.fields(cfg)}
     for name in NOT_KEYED:
         fields.pop(name, None)
+    defaults = {f.name: f.default for f in dataclasses.fields(cfg) if f.default is not dataclasses.MISSING}
+    for name in getattr(type(cfg), "KEYED_ONLY_WHEN_SET", ()):
+        if name in fields and name in defaults and fields[name] == _plain(defaults[name]):
+            del fields[name]  # a field added later, at its default: old runs keep their keys
     return fields
 
 

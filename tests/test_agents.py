@@ -230,3 +230,24 @@ def test_train_command_runs_and_refuses_bad_arguments(smoke_data_dir, tmp_path, 
     assert main(["train", "--agent", "sf", "--scale", "smoke", "--data-dir", str(smoke_data_dir), "--out",
                  str(tmp_path / "x"), "--set", "no_such_key=1"]) == 2
     assert "unknown AgentConfig keys" in capsys.readouterr().err
+
+
+def test_train_data_adds_instruction_files_and_is_keyed_only_when_set(smoke_data_dir, tmp_path):
+    from paper_tables.run_cache import config_key, resolved_config_dict
+
+    data = DataDir(smoke_data_dir)
+    extra = tmp_path / "extra.json"
+    records = json.loads(data.split_path("val_seen").read_text())[:3]
+    extra.write_text(json.dumps([{**r, "path_id": 900_000 + i} for i, r in enumerate(records)]))
+    cfg = smoke_cfg(smoke_data_dir, tmp_path / "run", train_data=("train", str(extra)))
+    task = AgentTask(cfg, Distributed("cpu"))
+    task.build(None)
+    n_extra = sum(len(r["instructions"]) for r in records)
+    assert len(task.train_instr) == len(data.instructions("train")) + n_extra
+    assert task.train_instr[-1].instr_id.startswith("90000")
+    default = smoke_cfg(smoke_data_dir, tmp_path / "run")
+    assert "train_data" not in resolved_config_dict(default), "old runs keep their cache keys"
+    assert config_key(cfg) != config_key(default)
+    with pytest.raises(FileNotFoundError, match="nowhere.json: training data file not found"):
+        AgentTask(smoke_cfg(smoke_data_dir, tmp_path / "r3", train_data="train," + str(tmp_path / "nowhere.json")),
+                  Distributed("cpu")).build(None)

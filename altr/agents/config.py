@@ -32,7 +32,7 @@ import dataclasses
 import json
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 AGENTS = ("sf", "rcm")
 WARM_STARTS = ("none", "language", "visual", "both")
@@ -56,6 +56,9 @@ class AgentConfig:
     prefetch_mb: float = 1024.0
     max_tokens: int = 80
     max_train_instructions: int = 0  # 0 = all
+    # What the agent trains on, in order: split names of the data dir ("train") and/or R2R-format
+    # JSON files (e.g. speaker-augmented paths); the paper's ALTR trains on train + augmented.
+    train_data: tuple[str, ...] = ("train",)
     # Model sizes (ignored for warm-started encoders, see the module docstring)
     embed_dim: int = 300
     text_hidden: int = 256
@@ -100,10 +103,18 @@ class AgentConfig:
     resume: bool = True
     progress: bool = True
 
+    # Fields added after runs were cached: the run cache keys them only when they differ from
+    # their default, so adding one does not retrain every cached run (paper_tables.run_cache).
+    KEYED_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("train_data",)
+
     def __post_init__(self) -> None:
-        if isinstance(self.val_splits, str):
-            self.val_splits = tuple(v for v in self.val_splits.split(",") if v)
-        self.val_splits = tuple(self.val_splits)
+        for name in ("val_splits", "train_data"):
+            value = getattr(self, name)
+            if isinstance(value, str):
+                value = [v for v in value.split(",") if v]
+            setattr(self, name, tuple(value))
+        if not self.train_data:
+            raise ValueError("AgentConfig.train_data: name at least one split or file")
         for name, allowed in (("agent", AGENTS), ("warm_start", WARM_STARTS), ("optimizer", OPTIMIZERS),
                               ("move_input", MOVE_INPUTS), ("feature_norm", ("per_dim", "global", "none"))):
             if getattr(self, name) not in allowed:
@@ -127,6 +138,7 @@ class AgentConfig:
     def to_dict(self) -> dict[str, Any]:
         out = dataclasses.asdict(self)
         out["val_splits"] = list(self.val_splits)
+        out["train_data"] = list(self.train_data)
         return out
 
     @classmethod

@@ -48,6 +48,23 @@ def encoders_dir(pretrained: str | Path) -> Path:
     raise FileNotFoundError(f"{root}: neither a pre-training run (encoders/encoders.json) nor an encoders directory")
 
 
+def training_instructions(data, sources: Sequence[str]) -> list:
+    """The instructions of `sources` in order: split names of `data`, or R2R-format JSON
+    files (anything ending in .json), e.g. speaker-augmented paths."""
+    from altr.data.records import load_split_file, to_instructions
+
+    out: list = []
+    for source in sources:
+        if source.endswith(".json"):
+            path = Path(source)
+            if not path.is_file():
+                raise FileNotFoundError(f"{path}: training data file not found (AgentConfig.train_data)")
+            out += to_instructions(load_split_file(path))
+        else:
+            out += data.instructions(source)
+    return out
+
+
 def step_seed(cfg: AgentConfig, step: int, rank: int) -> int:
     return (cfg.seed * 1_000_003 + step) * 1_009 + rank
 
@@ -121,7 +138,7 @@ class AgentTask(TrainingTask):
             vocab = Vocab(warm.vocab_tokens)
         else:
             vocab = data.vocab()
-        self.train_instr = data.instructions("train")
+        self.train_instr = training_instructions(data, cfg.train_data)
         if cfg.max_train_instructions:
             self.train_instr = self.train_instr[: cfg.max_train_instructions]
         if len(self.train_instr) < cfg.batch_size:
