@@ -41,7 +41,9 @@ def pretraining_run(options: TableOptions, cache: RunCache, name: str) -> RunRec
                           label=f"{'+'.join(tasks)}/PS+PR+RW/seed{options.seed}")
 
 
-def agent_config(options: TableOptions, agent: str, warm_start: str, pretrained: RunRecord | None, seed: int):
+def agent_config(options: TableOptions, agent: str, warm_start: str, pretrained: RunRecord | None, seed: int,
+                 **overrides: Any):
+    """The AgentConfig of one table cell (`overrides`: other fields, e.g. an ablation's)."""
     from altr.agents.config import AgentConfig
 
     if (warm_start == "none") != (pretrained is None):
@@ -49,14 +51,23 @@ def agent_config(options: TableOptions, agent: str, warm_start: str, pretrained:
     return AgentConfig.preset(agent_scale(options), agent=agent, warm_start=warm_start,
                               pretrained=str(pretrained.run_dir) if pretrained else "",
                               data_dir=str(options.data_dir), out_dir=str(options.cache_dir / "pending"),
-                              seed=seed, device=options.device)
+                              seed=seed, device=options.device, **overrides)
 
 
 def agent_runs(options: TableOptions, cache: RunCache, agent: str, warm_start: str,
-               pretrained: RunRecord | None, label: str) -> list[RunRecord]:
+               pretrained: RunRecord | None, label: str, **overrides: Any) -> list[RunRecord]:
     """One agent run per seed of the table options, through the cache."""
-    return [cache.run(agent_config(options, agent, warm_start, pretrained, seed), f"{label}/seed{seed}")
+    return [cache.run(agent_config(options, agent, warm_start, pretrained, seed, **overrides), f"{label}/seed{seed}")
             for seed in options.all_seeds()]
+
+
+def full_rate_warm_start(options: TableOptions) -> dict[str, Any]:
+    """Overrides that train warm-started encoders at the new layers' rate (`lr`), not at
+    `lr_pretrained`: our control, not a paper row, separating the initialisation from the
+    lower rate the paper gives pre-trained weights."""
+    from altr.agents.config import AgentConfig
+
+    return {"lr_pretrained": AgentConfig.preset(agent_scale(options)).lr}
 
 
 def metric_columns(splits: Sequence[str] = SPLITS) -> list[str]:

@@ -12,6 +12,7 @@ from typing import Any
 
 from paper_tables.agent_runs import (
     agent_runs,
+    full_rate_warm_start,
     markdown_metric_cells,
     markdown_metric_columns,
     metric_cells,
@@ -36,8 +37,10 @@ TITLE = "Table 6: RCM with the visual and / or language encoder warm-started fro
 # (row name, AgentConfig.warm_start, paper key (image, language))
 ROWS = (("neither", "none", (False, False)), ("visual only", "visual", (True, False)),
         ("language only", "language", (False, True)), ("both", "both", (True, True)))
+# Ours, not the paper's: both encoders warm-started but trained at the new layers' rate.
+FULL_RATE = "both, encoders at lr"
 # Table 5's rows (and Table 4's) first, so an interrupted run has the headline comparison.
-TRAINING_ORDER = ("neither", "both", "visual only", "language only")
+TRAINING_ORDER = ("neither", "both", FULL_RATE, "visual only", "language only")
 KEY_COLUMNS = ["encoders warm-started"]
 COLUMNS = ["encoders warm-started", *metric_columns(), "n_seeds", "run_keys", "wall_s"]
 CLAIM = "both encoders beat either alone (SPL)"
@@ -57,15 +60,20 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
     for name, warm, _ in sorted(ROWS, key=lambda row: TRAINING_ORDER.index(row[0])):
         label = "rcm/warm-none" if warm == "none" else f"rcm/warm-CMA+NVS{'' if warm == 'both' else '-' + warm}"
         records[name] = agent_runs(options, cache, "rcm", warm, None if warm == "none" else source, label)
-    records = {name: records[name] for name, _, _ in ROWS}
+        if name == "both":
+            records[FULL_RATE] = agent_runs(options, cache, "rcm", "both", source, "rcm/warm-CMA+NVS-full-rate",
+                                            **full_rate_warm_start(options))
+    records = {name: records[name] for name in [*(r[0] for r in ROWS), FULL_RATE]}
     rows: list[dict[str, Any]] = []
-    for name, _, key in ROWS:
-        runs = records[name]
-        rows.append({"encoders warm-started": name, **metric_cells(runs, TABLE6_ENCODER_ABLATION[key]),
+    for name, runs in records.items():
+        key = next((k for n, _, k in ROWS if n == name), None)
+        rows.append({"encoders warm-started": name,
+                     **metric_cells(runs, TABLE6_ENCODER_ABLATION[key] if key else None),
                      "n_seeds": len(runs), "run_keys": " ".join(r.key for r in runs),
                      "wall_s": sum(r.wall_s for r in runs)})
     ours = {row["encoders warm-started"]: row["ours_val_unseen_SPL"] for row in rows}
     per_seed = per_seed_metric(records, "val_unseen", "SPL")
+    full_rate_verdict = seed_verdicts(((FULL_RATE, "neither"),), per_seed)
     result = TableResult(
         name=NAME, title=TITLE, columns=COLUMNS, rows=rows, checks=table6_checks(ours),
         notes=["Warm-started encoders come from the CMA+NVS pre-training run (Table 3's) and train at "
@@ -73,6 +81,8 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
                f"Claims judged on the mean val-unseen SPL; per seed: {CLAIM}: "
                f"{seed_verdicts(CLAIM_PAIRS, per_seed)}; both beat neither: "
                f"{seed_verdicts((('both', 'neither'),), per_seed)}.",
+               f"'{FULL_RATE}' is our control, not a paper row: both encoders warm-started and trained at "
+               f"the new layers' rate lr instead of lr_pretrained; it beats 'neither' in {full_rate_verdict}.",
                scale_note(options)],
         runs=[run_entry(r) for rs in records.values() for r in rs], wall_s=time.perf_counter() - start,
         markdown_columns=[*KEY_COLUMNS, *markdown_metric_columns(), "n_seeds"],
