@@ -55,8 +55,9 @@ def add_common_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scale", default="default", choices=tuple(PRESETS))
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--seeds", type=parse_seeds, default=(),
-                        help="comma-separated seeds: Tables 1 and 3 train every row once per seed "
-                             "and report mean and spread (default: --seed only)")
+                        help="comma-separated seeds: Tables 1 and 3 pre-train every row once per seed, "
+                             "Tables 5 and 6 train every agent once per seed (warm starting from the "
+                             "pre-training at --seed); all report mean and spread (default: --seed only)")
     parser.add_argument("--out", type=Path, default=None,
                         help="output directory (default: results/<table>/ in the repository)")
     parser.add_argument("--cache", type=Path, default=None,

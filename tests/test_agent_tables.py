@@ -8,6 +8,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
+from pathlib import Path
 
 import matplotlib.image
 import pytest
@@ -61,6 +62,20 @@ def test_figure4_outcomes_and_the_choice_of_episodes():
     assert figure4_trajectories.choose_examples(outcomes, 3) == [2, 5, 1]
     assert figure4_trajectories.choose_examples(outcomes, 6) == [2, 5, 1, 4, 3, 0]
     assert figure4_trajectories.choose_examples(outcomes, 9) == [2, 5, 1, 4, 3, 0]
+
+
+def test_the_full_rate_control_trains_warm_encoders_at_the_new_layers_rate():
+    from paper_tables.agent_runs import agent_config, full_rate_warm_start
+    from paper_tables.run_cache import RunRecord
+
+    options = TableOptions(data_dir=Path("/d"), out=Path("/o"), cache_dir=Path("/c"), scale="real")
+    source = RunRecord(key="k", label="x", checkpoint=Path("/c/k/checkpoint.pt"), val_auc={}, wall_s=0.0,
+                       reused=True, config={}, git={}, summary={})
+    paper_rates = agent_config(options, "rcm", "both", source, 0)
+    control = agent_config(options, "rcm", "both", source, 0, **full_rate_warm_start(options))
+    assert paper_rates.lr_pretrained == paper_rates.lr / 10
+    assert control.lr_pretrained == control.lr == paper_rates.lr
+    assert dataclasses.replace(control, lr_pretrained=paper_rates.lr_pretrained) == paper_rates
 
 
 def test_agent_run_key_follows_the_pretraining_run_not_the_cache_location(tmp_path):
@@ -122,7 +137,9 @@ def test_table6_shares_its_none_and_both_rows_with_table5(agent_tables):
     t5 = {(r["agent"], r["pre-training"]): r["run_keys"] for r in results["table5"].rows}
     t6 = {r["encoders warm-started"]: r["run_keys"] for r in results["table6"].rows}
     assert t6["neither"] == t5[("RCM", "none")] and t6["both"] == t5[("RCM", "CMA+NVS")]
-    assert len({t6["visual only"], t6["language only"], t6["both"]}) == 3
+    assert len({t6["visual only"], t6["language only"], t6["both"], t6[table6_encoders.FULL_RATE]}) == 4
+    full_rate = [r for r in results["table6"].rows if r["encoders warm-started"] == table6_encoders.FULL_RATE]
+    assert full_rate[0]["paper_val_unseen_SPL"] is None, "our control has no paper number"
     reused = {r["label"]: r["reused"] for r in results["table6"].runs}
     assert reused["rcm/warm-none/seed0"] and not reused["rcm/warm-CMA+NVS-visual/seed0"]
 
