@@ -180,9 +180,11 @@ PRESETS: dict[str, dict[str, Any]] = {
     "smoke": dict(_SMALL, batch_size=16, steps=60, max_steps=10, checkpoint_every=30, log_every=10,
                   val_max_instructions=60, bc_warmup_steps=30, bc_k0=3.0, bc_k_decay=0.95),
     # One table row on the embedded default world in a few CPU minutes.
+    # 1,000 steps: about 2.3 CPU minutes a run, so the 11 agent runs of Tables 4-6 and Figure 4
+    # fit the main command's hour beside the pre-training runs.
     "default": dict(_SMALL, text_hidden=64, text_layers=2, text_out=128, visual_hidden=128, visual_layers=2,
-                    attn_dim=64, proj_dim=64, batch_size=32, steps=1500, checkpoint_every=250, log_every=25,
-                    bc_warmup_steps=300),
+                    attn_dim=64, proj_dim=64, batch_size=32, steps=1000, checkpoint_every=250, log_every=25,
+                    bc_warmup_steps=200, bc_k_decay=0.99),
     # The real data on 2 CPU cores (about 17 minutes a run, two runs side by side): the sizes of
     # pre-training's "real" preset (so its encoders warm-start), grounded object features,
     # about 11 epochs of the 14k train instructions. lr 1e-3 / 1e-4 rather than the paper's
