@@ -28,6 +28,7 @@ from paper_tables.common import (
     TableOptions,
     TableResult,
     add_common_arguments,
+    atomic_write_text,
     environment,
     markdown_table,
     render_markdown,
@@ -169,7 +170,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     total = time.perf_counter() - start
     options.out.mkdir(parents=True, exist_ok=True)
     report = options.out / "REPORT.md"
-    report.write_text(report_markdown(outcomes, options, cache, total))
+    atomic_write_text(report, report_markdown(outcomes, options, cache, total))
     failed = [o.key for o in outcomes if o.result is None]
     print(f"wrote {report} ({total:.0f} s)" + (f"; FAILED: {', '.join(failed)}" if failed
                                                else ""))

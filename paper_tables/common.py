@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import io
 import json
 import math
 import os
@@ -256,14 +257,24 @@ def render_markdown(result: TableResult, heading_level: int = 2) -> str:
     return "\n".join(parts) + "\n"
 
 
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write `text` to `path` through a temporary file and a rename, so a killed run leaves
+    either the old file or the new one, never half a table."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
 def write_csv(path: Path, columns: Sequence[str], rows: Sequence[Mapping[str, Any]]) -> None:
     """Numbers are written at full precision (the markdown rounds, the CSV does not)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=list(columns), extrasaction="raise")
-        writer.writeheader()
-        for row in rows:
-            writer.writerow({c: ("" if row.get(c) is None else row.get(c)) for c in columns})
+    handle = io.StringIO(newline="")
+    writer = csv.DictWriter(handle, fieldnames=list(columns), extrasaction="raise")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({c: ("" if row.get(c) is None else row.get(c)) for c in columns})
+    atomic_write_text(path, handle.getvalue())
 
 
 def environment(options: TableOptions) -> dict[str, Any]:
@@ -293,12 +304,12 @@ def write_table(result: TableResult, options: TableOptions) -> TableResult:
     csv_path, md_path, env_path = (out / f"{result.name}.csv", out / f"{result.name}.md",
                                    out / "environment.json")
     write_csv(csv_path, result.columns, result.rows)
-    md_path.write_text(result.markdown())
+    atomic_write_text(md_path, result.markdown())
     env = environment(options)
     runs = [{**run, "checkpoint": _relative(run["checkpoint"], out)} if "checkpoint" in run else run
             for run in result.runs]
     env.update(table=result.name, table_wall_s=result.wall_s, runs=runs)
-    env_path.write_text(json.dumps(env, indent=2, sort_keys=True, default=str) + "\n")
+    atomic_write_text(env_path, json.dumps(env, indent=2, sort_keys=True, default=str) + "\n")
     result.files.update(csv=csv_path, markdown=md_path, environment=env_path)
     return result
 

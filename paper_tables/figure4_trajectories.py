@@ -169,7 +169,7 @@ def run(options: TableOptions, cache: RunCache, n_examples: int = DEFAULT_EXAMPL
     options.out.mkdir(parents=True, exist_ok=True)
     png = plot(data.world, examples, options.out / f"{NAME}.png")
     write_csv(options.out / f"{NAME}_examples.csv", EXAMPLE_COLUMNS, [{k: e[k] for k in EXAMPLE_COLUMNS} for e in examples])
-    (options.out / f"{NAME}_examples.json").write_text(json.dumps(examples, indent=1))
+    atomic_write_text(options.out / f"{NAME}_examples.json", json.dumps(examples, indent=1))
     counts = {kind: outcomes.count(kind) for kind in OUTCOMES}
     margin = float(counts["ALTR only"] - counts["baseline only"])
     check = OrderingCheck(claim="ALTR reaches goals the baseline misses more often than the reverse",

@@ -347,3 +347,19 @@ def test_figure3_plots_given_runs_without_training(options):
     assert not trainer.calls, "given runs are plotted, not trained"
     assert {"long-all", "long-ps"} <= set(seen)
     assert "val_unseen[2]" in " ".join(result.notes), "the first pair with a 6-viewpoint path"
+
+
+def test_table_files_are_replaced_whole_or_not_at_all(tmp_path, monkeypatch):
+    from paper_tables import common
+
+    target = tmp_path / "table.csv"
+    common.write_csv(target, ["a"], [{"a": 1.0}])
+    before = target.read_text()
+
+    def killed(*_args):  # the process dies between writing the temporary file and the rename
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(common.os, "replace", killed)
+    with pytest.raises(KeyboardInterrupt):
+        common.write_csv(target, ["a"], [{"a": float(i)} for i in range(1000)])
+    assert target.read_text() == before
