@@ -28,6 +28,7 @@ from paper_tables.common import (
     OrderingCheck,
     TableOptions,
     TableResult,
+    atomic_write_text,
     parse_table_options,
     write_csv,
     write_table,
