@@ -38,6 +38,7 @@ import altr_core
 from altr.data.orientation import relative_view_orientations
 from altr.eval.metrics import SUCCESS_DISTANCE
 
+HEADING_DECIMALS = 4  # 0.0001 rad in results files: no metric reads headings, they only cost bytes
 STOP = -1
 
 
@@ -232,8 +233,10 @@ class PanoramicEnv:
     # ---------------------------------------------------------------- results
     def trajectories(self) -> list[dict]:
         """The official results format: {"instr_id", "trajectory": [[viewpoint, heading,
-        elevation], ...]} (heading = the agent's heading on arrival, elevation 0)."""
-        return [{"instr_id": e.instr_id, "trajectory": [[vp, h, 0.0] for vp, h in zip(p, hs, strict=True)]}
+        elevation], ...]} (heading = the agent's heading on arrival in radians, rounded to
+        HEADING_DECIMALS places, elevation 0)."""
+        return [{"instr_id": e.instr_id, "trajectory": [[vp, round(h, HEADING_DECIMALS), 0.0]
+                                                         for vp, h in zip(p, hs, strict=True)]}
                 for e, p, hs in zip(self.episodes, self.paths, self.headings, strict=True)]
 
     def final_distances(self) -> np.ndarray:
