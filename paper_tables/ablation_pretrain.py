@@ -24,7 +24,7 @@ from paper_tables.common import (
     TableResult,
     as_percent,
     mean_and_spread,
-    parse_table_options,
+    table_main,
     write_table,
 )
 from paper_tables.run_cache import RunCache, run_entry
@@ -88,10 +88,7 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
 
 
 def main(argv: Sequence[str] | None = None) -> TableResult:
-    options = parse_table_options(argv, NAME, "paper_tables.ablation_pretrain", TITLE)
-    result = run(options, RunCache(options.cache_dir, fresh=options.fresh))
-    print(result.markdown())
-    return result
+    return table_main(argv, NAME, "paper_tables.ablation_pretrain", TITLE, run)
 
 
 if __name__ == "__main__":

@@ -126,3 +126,21 @@ def markdown_metric_cells(row: Mapping[str, Any], splits: Sequence[str] = SPLITS
                 text += f" ± {row[f'ours_{split}_SPL_sd']:.1f}"
             cells[f"{SPLIT_SHORT[split]} {metric}"] = text + (f" ({paper:.1f})" if paper is not None else "")
     return cells
+
+
+def markdown_view(rows: Sequence[Mapping[str, Any]], key_columns: Sequence[str]) -> dict[str, Any]:
+    """TableResult's markdown_columns / markdown_rows for rows of `metric_cells`."""
+    return {"markdown_columns": [*key_columns, *markdown_metric_columns(), "n_seeds"],
+            "markdown_rows": [{**{k: row[k] for k in key_columns}, **markdown_metric_cells(row),
+                               "n_seeds": row["n_seeds"]} for row in rows]}
+
+
+def baseline_and_altr(options: TableOptions, cache: RunCache) -> tuple[TableOptions, RunRecord, RunRecord]:
+    """RCM without pre-training and ALTR (RCM warm-started from CMA+NVS), one run each at
+    the first agent seed (the leaderboard and Figure 4 show single runs), and the options
+    they were made with (for the notes)."""
+    source = pretraining_run(options, cache, "CMA+NVS")
+    single = dataclasses.replace(options, seeds=())
+    baseline = agent_runs(single, cache, "rcm", "none", None, "rcm/warm-none")[0]
+    altr = agent_runs(single, cache, "rcm", "both", source, "rcm/warm-CMA+NVS")[0]
+    return single, baseline, altr

@@ -14,7 +14,6 @@ four outcomes over all of val unseen, which is what the anecdotes stand for.
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import math
 import textwrap
@@ -23,13 +22,13 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from paper_tables.agent_runs import agent_runs, pretraining_run, scale_note
+from paper_tables.agent_runs import baseline_and_altr, scale_note
 from paper_tables.common import (
     OrderingCheck,
     TableOptions,
     TableResult,
     atomic_write_text,
-    parse_table_options,
+    table_main,
     write_csv,
     write_table,
 )
@@ -140,10 +139,7 @@ def run(options: TableOptions, cache: RunCache, n_examples: int = DEFAULT_EXAMPL
     from altr.data import DataDir
 
     start = time.perf_counter()
-    source = pretraining_run(options, cache, "CMA+NVS")
-    first = dataclasses.replace(options, seeds=())
-    baseline = agent_runs(first, cache, "rcm", "none", None, "rcm/warm-none")[0]
-    altr = agent_runs(first, cache, "rcm", "both", source, "rcm/warm-CMA+NVS")[0]
+    first, baseline, altr = baseline_and_altr(options, cache)
     data = DataDir(options.data_dir)
     ours = {"baseline": results_of(baseline), "altr": results_of(altr)}
     # The instructions both runs validated on (all of the split unless the preset caps them).
@@ -191,11 +187,7 @@ def run(options: TableOptions, cache: RunCache, n_examples: int = DEFAULT_EXAMPL
 
 
 def main(argv: Sequence[str] | None = None) -> TableResult:
-    options = parse_table_options(argv, NAME, "paper_tables.figure4_trajectories", TITLE)
-    result = run(options, RunCache(options.cache_dir, fresh=options.fresh))
-    print(result.markdown())
-    print(f"wrote {result.files['csv']}, {result.files['figure']}")
-    return result
+    return table_main(argv, NAME, "paper_tables.figure4_trajectories", TITLE, run)
 
 
 if __name__ == "__main__":

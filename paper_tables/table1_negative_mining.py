@@ -19,9 +19,9 @@ from paper_tables.common import (
     add_seed_columns,
     check_ordering,
     mean_and_spread,
-    parse_table_options,
     per_seed_auc,
     seed_verdicts,
+    table_main,
     write_table,
 )
 from paper_tables.paper_numbers import TABLE1_ROWS, TABLE1_VAL_UNSEEN_AUC
@@ -117,11 +117,7 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
 
 
 def main(argv: Sequence[str] | None = None) -> TableResult:
-    options = parse_table_options(argv, NAME, "paper_tables.table1_negative_mining", TITLE)
-    result = run(options, RunCache(options.cache_dir, fresh=options.fresh))
-    print(result.markdown())
-    print(f"wrote {result.files['csv']}, {result.files['markdown']}")
-    return result
+    return table_main(argv, NAME, "paper_tables.table1_negative_mining", TITLE, run)
 
 
 if __name__ == "__main__":

@@ -10,17 +10,16 @@ computed here. The submission file (official results format) is what the leaderb
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from collections.abc import Sequence
 from typing import Any
 
-from paper_tables.agent_runs import METRICS, agent_runs, agent_scale, pretraining_run, scale_note
+from paper_tables.agent_runs import METRICS, agent_scale, baseline_and_altr, scale_note
 from paper_tables.common import (
     TableOptions,
     TableResult,
     check_ordering,
-    parse_table_options,
+    table_main,
     write_table,
 )
 from paper_tables.paper_numbers import TABLE4_TEST, TABLE5_TASK_ABLATION
@@ -62,10 +61,7 @@ def write_submission(record: RunRecord, options: TableOptions) -> Any:
 
 def run(options: TableOptions, cache: RunCache) -> TableResult:
     start = time.perf_counter()
-    source = pretraining_run(options, cache, "CMA+NVS")
-    first = dataclasses.replace(options, seeds=())  # one agent run each: the leaderboard is single-run
-    baseline = agent_runs(first, cache, "rcm", "none", None, "rcm/warm-none")[0]
-    altr = agent_runs(first, cache, "rcm", "both", source, "rcm/warm-CMA+NVS")[0]
+    first, baseline, altr = baseline_and_altr(options, cache)
     rows: list[dict[str, Any]] = [{"agent": name, "source": "paper", "split": "test", **values}
                                   for name, values in TABLE4_TEST.items()]
     rows.append(random_agent_row(options))
@@ -94,11 +90,7 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
 
 
 def main(argv: Sequence[str] | None = None) -> TableResult:
-    options = parse_table_options(argv, NAME, "paper_tables.table4_leaderboard", TITLE)
-    result = run(options, RunCache(options.cache_dir, fresh=options.fresh))
-    print(result.markdown())
-    print(f"wrote {result.files['csv']}, {result.files['markdown']}, {result.files['submission']}")
-    return result
+    return table_main(argv, NAME, "paper_tables.table4_leaderboard", TITLE, run)
 
 
 if __name__ == "__main__":

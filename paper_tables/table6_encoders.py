@@ -13,8 +13,7 @@ from typing import Any
 from paper_tables.agent_runs import (
     agent_runs,
     full_rate_warm_start,
-    markdown_metric_cells,
-    markdown_metric_columns,
+    markdown_view,
     metric_cells,
     metric_columns,
     per_seed_metric,
@@ -25,8 +24,8 @@ from paper_tables.common import (
     TableOptions,
     TableResult,
     check_ordering,
-    parse_table_options,
     seed_verdicts,
+    table_main,
     write_table,
 )
 from paper_tables.paper_numbers import TABLE6_ENCODER_ABLATION
@@ -85,18 +84,12 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
                f"the new layers' rate lr instead of lr_pretrained; it beats 'neither' in {full_rate_verdict}.",
                scale_note(options)],
         runs=[run_entry(r) for rs in records.values() for r in rs], wall_s=time.perf_counter() - start,
-        markdown_columns=[*KEY_COLUMNS, *markdown_metric_columns(), "n_seeds"],
-        markdown_rows=[{**{k: row[k] for k in KEY_COLUMNS}, **markdown_metric_cells(row), "n_seeds": row["n_seeds"]}
-                       for row in rows])
+        **markdown_view(rows, KEY_COLUMNS))
     return write_table(result, options)
 
 
 def main(argv: Sequence[str] | None = None) -> TableResult:
-    options = parse_table_options(argv, NAME, "paper_tables.table6_encoders", TITLE)
-    result = run(options, RunCache(options.cache_dir, fresh=options.fresh))
-    print(result.markdown())
-    print(f"wrote {result.files['csv']}, {result.files['markdown']}")
-    return result
+    return table_main(argv, NAME, "paper_tables.table6_encoders", TITLE, run)
 
 
 if __name__ == "__main__":

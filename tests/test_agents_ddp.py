@@ -4,29 +4,13 @@ checkpoint must hold them. Each rank rolls out its own shard of the batch."""
 
 from __future__ import annotations
 
-import os
-import socket
-
 import pytest
-import torch.multiprocessing as mp
+from support.ranks import spawn_ranks
 
 from altr.agents.config import AgentConfig
 from altr.agents.evaluate import load_agent
+from altr.agents.trainer import train
 from altr.training import read_checkpoint, weights_digest
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def _rank_main(rank: int, world: int, port: int, cfg_dict: dict) -> None:
-    from altr.agents.trainer import train
-
-    os.environ.update(MASTER_ADDR="127.0.0.1", MASTER_PORT=str(port), RANK=str(rank),
-                      WORLD_SIZE=str(world), LOCAL_RANK=str(rank))
-    train(AgentConfig.from_dict(cfg_dict))
 
 
 @pytest.mark.slow
@@ -35,7 +19,7 @@ def test_two_ranks_hold_identical_weights(agent, smoke_data_dir, tmp_path):
     cfg = AgentConfig.preset("smoke", agent=agent, data_dir=str(smoke_data_dir), out_dir=str(tmp_path), steps=6,
                              batch_size=8, checkpoint_every=3, log_every=3, bc_warmup_steps=2, bc_k0=1.0,
                              val_max_instructions=6, val_splits=("val_unseen",), progress=False)
-    mp.spawn(_rank_main, args=(2, _free_port(), cfg.to_dict()), nprocs=2, join=True)
+    spawn_ranks(train, cfg)
     state = read_checkpoint(tmp_path / "checkpoint.pt", "altr-agent/1", "agent")
     assert state["step"] == 6 and state["finished"]
     digests = state["rank_digests"]
