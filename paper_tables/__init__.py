@@ -16,5 +16,6 @@ TABLES: dict[str, str] = {
     "6": "paper_tables.table6_encoders",
     "fig4": "paper_tables.figure4_trajectories",
     "ablation": "paper_tables.ablation_pretrain",
+    "ws": "paper_tables.warm_start",
 }
 DEFAULT_TABLES: tuple[str, ...] = ("1", "3", "fig3", "4", "5", "6", "fig4")

@@ -52,24 +52,36 @@ def table6_checks(ours: dict[str, float]) -> list:
             check_ordering("both beat neither (SPL)", "val_unseen", (("both", "neither"),), paper, ours)]
 
 
-def run(options: TableOptions, cache: RunCache) -> TableResult:
-    start = time.perf_counter()
+def row_records(options: TableOptions, cache: RunCache, names: Sequence[str]) -> dict[str, list[RunRecord]]:
+    """The agent runs (one per seed) of the named rows, trained in TRAINING_ORDER and
+    returned in the order of `names`."""
     source = pretraining_run(options, cache, "CMA+NVS")
+    warm_of = {name: warm for name, warm, _ in ROWS}
     records: dict[str, list[RunRecord]] = {}
-    for name, warm, _ in sorted(ROWS, key=lambda row: TRAINING_ORDER.index(row[0])):
+    for name in sorted(names, key=TRAINING_ORDER.index):
+        if name == FULL_RATE:
+            records[name] = agent_runs(options, cache, "rcm", "both", source, "rcm/warm-CMA+NVS-full-rate",
+                                       **full_rate_warm_start(options))
+            continue
+        warm = warm_of[name]
         label = "rcm/warm-none" if warm == "none" else f"rcm/warm-CMA+NVS{'' if warm == 'both' else '-' + warm}"
         records[name] = agent_runs(options, cache, "rcm", warm, None if warm == "none" else source, label)
-        if name == "both":
-            records[FULL_RATE] = agent_runs(options, cache, "rcm", "both", source, "rcm/warm-CMA+NVS-full-rate",
-                                            **full_rate_warm_start(options))
-    records = {name: records[name] for name in [*(r[0] for r in ROWS), FULL_RATE]}
-    rows: list[dict[str, Any]] = []
-    for name, runs in records.items():
-        key = next((k for n, _, k in ROWS if n == name), None)
-        rows.append({"encoders warm-started": name,
-                     **metric_cells(runs, TABLE6_ENCODER_ABLATION[key] if key else None),
-                     "n_seeds": len(runs), "run_keys": " ".join(r.key for r in runs),
-                     "wall_s": sum(r.wall_s for r in runs)})
+    return {name: records[name] for name in names}
+
+
+def metric_rows(records: dict[str, list[RunRecord]]) -> list[dict[str, Any]]:
+    """One row of `metric_cells` per named row, with the paper's numbers where it has the row."""
+    paper_key = {name: key for name, _, key in ROWS}
+    return [{"encoders warm-started": name,
+             **metric_cells(runs, TABLE6_ENCODER_ABLATION[paper_key[name]] if name in paper_key else None),
+             "n_seeds": len(runs), "run_keys": " ".join(r.key for r in runs),
+             "wall_s": sum(r.wall_s for r in runs)} for name, runs in records.items()]
+
+
+def run(options: TableOptions, cache: RunCache) -> TableResult:
+    start = time.perf_counter()
+    records = row_records(options, cache, [*(r[0] for r in ROWS), FULL_RATE])
+    rows = metric_rows(records)
     ours = {row["encoders warm-started"]: row["ours_val_unseen_SPL"] for row in rows}
     per_seed = per_seed_metric(records, "val_unseen", "SPL")
     full_rate_verdict = seed_verdicts(((FULL_RATE, "neither"),), per_seed)

@@ -19,6 +19,7 @@ from paper_tables import (
     table4_leaderboard,
     table5_agent_pretraining,
     table6_encoders,
+    warm_start,
 )
 from paper_tables.common import TableOptions
 from paper_tables.paper_numbers import TABLE5_TASK_ABLATION, TABLE6_ENCODER_ABLATION
@@ -112,7 +113,8 @@ def agent_tables(smoke_data_dir, tmp_path_factory):
                            seeds=(0, 1))
     cache = ShrunkRuns(options.cache_dir, make_config=tiny_pretraining)
     results = {}
-    for module in (table5_agent_pretraining, table6_encoders, table4_leaderboard, figure4_trajectories):
+    for module in (table5_agent_pretraining, table6_encoders, table4_leaderboard, figure4_trajectories,
+                   warm_start):
         results[module.NAME] = module.run(dataclasses.replace(options, out=root / module.NAME), cache)
     return results, cache
 
@@ -142,6 +144,16 @@ def test_table6_shares_its_none_and_both_rows_with_table5(agent_tables):
     assert full_rate[0]["paper_val_unseen_SPL"] is None, "our control has no paper number"
     reused = {r["label"]: r["reused"] for r in results["table6"].runs}
     assert reused["rcm/warm-none/seed0"] and not reused["rcm/warm-CMA+NVS-visual/seed0"]
+
+
+def test_warm_start_table_is_table6s_neither_and_both_rows_without_training(agent_tables):
+    results, _ = agent_tables
+    t6 = {r["encoders warm-started"]: r["run_keys"] for r in results["table6"].rows}
+    table = results["warm_start"]
+    assert [r["encoders warm-started"] for r in table.rows] == ["neither", "both"]
+    assert [r["run_keys"] for r in table.rows] == [t6["neither"], t6["both"]]
+    assert all(run["reused"] for run in table.runs), "every run of this table is one of Table 6's"
+    assert table.checks[0].paper_holds and table.rows[1]["paper_val_unseen_SPL"] == 43.0
 
 
 def test_table4_lists_the_leaderboard_beside_ours_and_writes_a_test_submission(agent_tables, smoke_data_dir):
