@@ -181,10 +181,12 @@ PRESETS: dict[str, dict[str, Any]] = {
                   val_max_instructions=60, bc_warmup_steps=30, bc_k0=3.0, bc_k_decay=0.95),
     # One table row on the embedded default world in a few CPU minutes.
     # 1,000 steps: about 2.3 CPU minutes a run, so the 11 agent runs of Tables 4-6 and Figure 4
-    # fit the main command's hour beside the pre-training runs.
+    # fit the main command's hour beside the pre-training runs. K decays by 0.999 per PG batch
+    # (K is still 3 at the end): with 0.99 RCM turned pure policy gradient by step ~600 and
+    # collapsed to val-unseen SR 5.6 (random agent 2.2); with 0.999 it ends at 23.6.
     "default": dict(_SMALL, text_hidden=64, text_layers=2, text_out=128, visual_hidden=128, visual_layers=2,
                     attn_dim=64, proj_dim=64, batch_size=32, steps=1000, checkpoint_every=250, log_every=25,
-                    bc_warmup_steps=200, bc_k_decay=0.99),
+                    bc_warmup_steps=200, bc_k_decay=0.999),
     # The real data on 2 CPU cores (about 17 minutes a run, two runs side by side): the sizes of
     # pre-training's "real" preset (so its encoders warm-start), grounded object features,
     # about 11 epochs of the 14k train instructions. lr 1e-3 / 1e-4 rather than the paper's
