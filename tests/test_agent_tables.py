@@ -205,3 +205,24 @@ def test_adopting_an_outside_run_checks_its_config(smoke_data_dir, tmp_path):
         cache.adopt(dataclasses.replace(cfg, seed=3), tmp_path / "outside", label="x")
     with pytest.raises(FileNotFoundError, match="no result.json"):
         cache.adopt(cfg, tmp_path / "nowhere", label="x")
+
+
+def test_exported_runs_keep_the_results_file_and_drop_machine_paths(agent_tables, tmp_path):
+    from paper_tables import export_runs
+
+    results, cache = agent_tables
+    both = next(r for r in results["table6"].rows if r["encoders warm-started"] == "both")
+    keys = both["run_keys"].split()
+    pairs = [f"{key}=altr-seed{seed}" for seed, key in enumerate(keys)]
+    assert export_runs.main(["--cache", str(cache.root), "--out", str(tmp_path), *pairs]) == 0
+    summaries = [json.loads((tmp_path / f"altr-seed{seed}.json").read_text()) for seed in range(len(keys))]
+    assert [s["key"] for s in summaries] == keys
+    spl = [s["val_metrics"]["val_unseen/SPL"] for s in summaries]
+    assert sum(spl) / len(spl) == pytest.approx(both["ours_val_unseen_SPL"]), "the table's numbers are the runs'"
+    for summary in summaries:
+        assert not set(export_runs.MACHINE_PATHS) & set(summary["config"]), "no machine paths in what is published"
+        assert summary["config"]["pretrained_run_key"], "a warm-started run names the run it started from"
+    copied = (tmp_path / "altr-seed0.results_val_unseen.json").read_bytes()
+    assert copied == (cache.root / keys[0] / "results_val_unseen.json").read_bytes()
+    with pytest.raises(SystemExit):
+        export_runs.main(["--cache", str(cache.root), "--out", str(tmp_path), "0123456789abcdef=missing"])
