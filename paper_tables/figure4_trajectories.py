@@ -67,13 +67,21 @@ def outcome(baseline_success: bool, altr_success: bool) -> str:
     return "neither"
 
 
-def choose_examples(outcomes: Sequence[str], n: int) -> list[int]:
-    """Indices of the episodes to draw: OUTCOMES in order of preference, file order within."""
+def choose_examples(outcomes: Sequence[str], n: int, paths: Sequence[object] | None = None) -> list[int]:
+    """Indices of the episodes to draw: OUTCOMES in order of preference, file order within,
+    one instruction per path (`paths[i]` is episode i's path) before any path is drawn twice:
+    R2R has three instructions per path, and three panels of one path show one route."""
+    group = list(paths) if paths is not None else list(range(len(outcomes)))
     chosen: list[int] = []
-    for kind in OUTCOMES:
-        chosen += [i for i, o in enumerate(outcomes) if o == kind][: n - len(chosen)]
-        if len(chosen) == n:
-            break
+    shown: set[object] = set()
+    for distinct in (True, False):
+        for kind in OUTCOMES:
+            for i, o in enumerate(outcomes):
+                if len(chosen) == n:
+                    return chosen
+                if o == kind and i not in chosen and not (distinct and group[i] in shown):
+                    chosen.append(i)
+                    shown.add(group[i])
     return chosen
 
 
@@ -156,7 +164,7 @@ def run(options: TableOptions, cache: RunCache, n_examples: int = DEFAULT_EXAMPL
     rows = [{"outcome": kind, "episodes": outcomes.count(kind), "share": 100.0 * outcomes.count(kind) / len(outcomes)}
             for kind in OUTCOMES]
     examples = []
-    for panel, index in zip("abcdefgh", choose_examples(outcomes, n_examples), strict=False):
+    for panel, index in zip("abcdefgh", choose_examples(outcomes, n_examples, [i.path_id for i in instructions]), strict=False):
         ins = instructions[index]
         examples.append({"panel": panel, "instr_id": ins.instr_id, "scan": ins.scan, "outcome": outcomes[index],
                          "baseline_NE": float(success["baseline_ne"][index]), "altr_NE": float(success["altr_ne"][index]),
@@ -178,7 +186,8 @@ def run(options: TableOptions, cache: RunCache, n_examples: int = DEFAULT_EXAMPL
                "within 3 m of the goal); "
                "the paper's Figure 4 is qualitative, so its side of the check is a reading of the figure.",
                f"Panels ({', '.join(e['panel'] + ': ' + e['instr_id'] for e in examples)}) chosen by outcome "
-               f"in the order {', '.join(OUTCOMES)}, file order within; `{png.name}`, `{NAME}_examples.csv`.",
+               f"in the order {', '.join(OUTCOMES)}, file order within, one instruction per path first; "
+               f"`{png.name}`, `{NAME}_examples.csv`.",
                scale_note(first)],
         runs=[run_entry(r) for r in (baseline, altr)], wall_s=time.perf_counter() - start)
     result = write_table(result, options)

@@ -63,6 +63,10 @@ def test_figure4_outcomes_and_the_choice_of_episodes():
     assert figure4_trajectories.choose_examples(outcomes, 3) == [2, 5, 1]
     assert figure4_trajectories.choose_examples(outcomes, 6) == [2, 5, 1, 4, 3, 0]
     assert figure4_trajectories.choose_examples(outcomes, 9) == [2, 5, 1, 4, 3, 0]
+    # Episodes 2 and 5 share a path: the other outcomes' paths come before the repeat.
+    paths = [10, 11, 12, 13, 14, 12]
+    assert figure4_trajectories.choose_examples(outcomes, 3, paths) == [2, 1, 4]
+    assert figure4_trajectories.choose_examples(outcomes, 6, paths) == [2, 1, 4, 3, 0, 5]
 
 
 def test_the_full_rate_control_trains_warm_encoders_at_the_new_layers_rate():
