@@ -163,7 +163,9 @@ def test_resume_is_bit_exact(agent, smoke_data_dir, tmp_path):
         train(smoke_cfg(smoke_data_dir, tmp_path / "split", **tiny), stop_at_step=3)
     resumed = train(smoke_cfg(smoke_data_dir, tmp_path / "split", **tiny))
     timing = {"episodes_per_s", "env_share"}  # wall-clock scalars differ; everything else must not
-    strip = lambda history: [{k: v for k, v in h.items() if k not in timing} for h in history]  # noqa: E731
+    # As JSON text: exact floats, and a NaN (no policy episode in a behaviour-cloning window)
+    # equals a NaN, which == on floats would refuse.
+    strip = lambda history: json.dumps([{k: v for k, v in h.items() if k not in timing} for h in history])  # noqa: E731
     assert strip(resumed.history) == strip(whole.history) and resumed.val_metrics == whole.val_metrics
     a = read_checkpoint(tmp_path / "whole", "altr-agent/1")["model"]
     b = read_checkpoint(tmp_path / "split", "altr-agent/1")["model"]
