@@ -109,6 +109,9 @@ def draw_episode(ax: Any, world: Any, scan: str, paths: dict[str, list[str]], ca
         xy = positions[world.indices_of(scan, path)][:, :2] + offsets[name]
         ax.plot(xy[:, 0], xy[:, 1], color=COLOURS[name], lw=2.2 if name == "reference" else 1.6,
                 ls="-" if name == "reference" else "--", marker="o", ms=3, label=labels[name], zorder=3)
+        if name != "reference":  # where the agent stopped: a path may double back over itself
+            ax.scatter([xy[-1, 0]], [xy[-1, 1]], marker="X", s=70, color=COLOURS[name], edgecolors="white",
+                       linewidths=0.6, zorder=5, label=f"{labels[name]} stopped")
     start = positions[world.index_of(scan, paths["reference"][0])]
     goal = positions[world.index_of(scan, paths["reference"][-1])]
     ax.scatter([start[0]], [start[1]], marker="s", s=50, color="#2ca02c", zorder=4, label="start")
