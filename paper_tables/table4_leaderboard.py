@@ -30,6 +30,8 @@ TITLE = "Table 4: the R2R leaderboard (paper, test) beside our agents (val unsee
 COLUMNS = ["agent", "source", "split", *METRICS]
 SUBMISSION_NAME = "altr_test_submission.json"
 RANDOM_SEED = 0
+# Our floor, named for what it does (the leaderboard's "Random" is a different agent).
+RANDOM_WALK = "Random walk (ours)"
 
 
 def random_agent_row(options: TableOptions) -> dict[str, Any]:
@@ -47,7 +49,7 @@ def random_agent_row(options: TableOptions) -> dict[str, Any]:
     env = PanoramicEnv(data.world, table, max_steps=AgentConfig.preset(agent_scale(options)).max_steps)
     trajectories = random_trajectories(env, instructions, seed=RANDOM_SEED)
     metrics = evaluate(data.world, instructions, [t["trajectory"] for t in trajectories])
-    return {"agent": "Random (ours)", "source": "ours", "split": "val_unseen", **{m: metrics[m] for m in METRICS}}
+    return {"agent": RANDOM_WALK, "source": "ours", "split": "val_unseen", **{m: metrics[m] for m in METRICS}}
 
 
 def write_submission(record: RunRecord, options: TableOptions) -> Any:
@@ -80,6 +82,9 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
                "one run each (seed --seed); the test split has no goals, so we give no test score.",
                f"Our test submission (greedy, one trajectory per instruction): `{submission.name}` "
                "beside this table; submit it to the R2R leaderboard for a test score.",
+               f"'{RANDOM_WALK}' takes STOP or one of the candidates uniformly at random at every step, so it "
+               "often stops at once: it is not the official Random agent (a random heading, then five steps "
+               "forward), which scores SR 15.6 / SPL 14.4 on the real val unseen (REFERENCE.md).",
                "ALTR here is RCM warm-started from CMA+NVS trained on R2R train only; the paper's "
                "also trains on the speaker-augmented data (a later issue).",
                scale_note(first)],

@@ -166,7 +166,7 @@ def test_table4_lists_the_leaderboard_beside_ours_and_writes_a_test_submission(a
     results, _ = agent_tables
     table = results["table4"]
     ours = [r for r in table.rows if r["source"] == "ours"]
-    assert [r["agent"] for r in ours] == ["Random (ours)", "RCM, no pre-training (ours)", "ALTR (ours)"]
+    assert [r["agent"] for r in ours] == [table4_leaderboard.RANDOM_WALK, "RCM, no pre-training (ours)", "ALTR (ours)"]
     assert all(r["split"] == "val_unseen" for r in ours)
     assert all(r["split"] == "test" for r in table.rows if r["source"] == "paper")
     submission = json.loads(table.files["submission"].read_text())
