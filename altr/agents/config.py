@@ -29,10 +29,11 @@ hundred steps a test can afford), small towers, few steps.
 from __future__ import annotations
 
 import dataclasses
-import json
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, ClassVar
+
+from altr.config_file import read_config_object
 
 AGENTS = ("sf", "rcm")
 WARM_STARTS = ("none", "language", "visual", "both")
@@ -151,15 +152,7 @@ class AgentConfig:
 
     @classmethod
     def from_json(cls, path: str | Path) -> AgentConfig:
-        path = Path(path)
-        try:
-            data = json.loads(path.read_text())
-        except FileNotFoundError:
-            raise FileNotFoundError(f"{path}: config file not found") from None
-        except json.JSONDecodeError as err:
-            raise ValueError(f"{path}: malformed JSON ({err})") from None
-        if not isinstance(data, dict):
-            raise ValueError(f"{path}: a config must be a JSON object")
+        data = read_config_object(path)
         return cls.from_dict(data)
 
     @classmethod

@@ -24,11 +24,11 @@ untrained CMA head would only measure its random initialisation.
 from __future__ import annotations
 
 import dataclasses
-import json
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
+from altr.config_file import read_config_object
 from altr.data.orientation import MOVE_INPUTS, VIEW_FRAMES
 from altr.models.two_tower import NVS_TARGETS
 from altr.negative_kinds import NEGATIVE_KINDS, canonical_order
@@ -196,15 +196,7 @@ class PretrainConfig:
 
     @classmethod
     def from_json(cls, path: str | Path) -> PretrainConfig:
-        path = Path(path)
-        try:
-            data = json.loads(path.read_text())
-        except FileNotFoundError:
-            raise FileNotFoundError(f"{path}: config file not found") from None
-        except json.JSONDecodeError as err:
-            raise ValueError(f"{path}: malformed JSON ({err})") from None
-        if not isinstance(data, dict):
-            raise ValueError(f"{path}: a config must be a JSON object")
+        data = read_config_object(path)
         try:
             return cls.from_dict(data)
         except (TypeError, ValueError) as err:

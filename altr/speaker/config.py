@@ -48,10 +48,11 @@ real data on 2 busy CPU cores in about 15 minutes (see its comment).
 from __future__ import annotations
 
 import dataclasses
-import json
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
+
+from altr.config_file import read_config_object
 
 FEATURE_NORMS = ("per_dim", "global", "none")
 SPLITS = ("val_seen", "val_unseen")
@@ -166,15 +167,7 @@ class SpeakerConfig:
 
     @classmethod
     def from_json(cls, path: str | Path) -> SpeakerConfig:
-        path = Path(path)
-        try:
-            data = json.loads(path.read_text())
-        except FileNotFoundError:
-            raise FileNotFoundError(f"{path}: config file not found") from None
-        except json.JSONDecodeError as err:
-            raise ValueError(f"{path}: malformed JSON ({err})") from None
-        if not isinstance(data, dict):
-            raise ValueError(f"{path}: a config must be a JSON object")
+        data = read_config_object(path)
         try:
             return cls.from_dict(data)
         except (TypeError, ValueError) as err:
