@@ -19,6 +19,19 @@ from torch.nn.utils.rnn import pack_padded_sequence, pad_packed_sequence
 from altr.models.init import init_module, preserve_global_rng
 
 
+@torch.no_grad()
+def load_word_vectors(embedding: nn.Embedding, vectors: np.ndarray, pad_id: int) -> None:
+    """Copy (vocab_size, embed_dim) vectors (e.g. GloVe) into `embedding`, the padding row
+    zeroed; a wrong shape or a NaN / inf is an error. Shared by every model with word embeddings."""
+    expected = (embedding.num_embeddings, embedding.embedding_dim)
+    if tuple(vectors.shape) != expected:
+        raise ValueError(f"word vectors have shape {tuple(vectors.shape)}, expected {expected}")
+    if not np.isfinite(vectors).all():
+        raise ValueError("word vectors contain NaN or inf")
+    embedding.weight.copy_(torch.as_tensor(vectors, dtype=embedding.weight.dtype))
+    embedding.weight[pad_id].zero_()
+
+
 @dataclass(frozen=True)
 class LanguageEncoderConfig:
     """Sizes of the language tower. Paper: 300-d GloVe, 2 layers, 256 units per direction."""
@@ -55,16 +68,9 @@ class LanguageEncoder(nn.Module):
         if word_vectors is not None:
             self.load_word_vectors(word_vectors)
 
-    @torch.no_grad()
     def load_word_vectors(self, vectors: np.ndarray) -> None:
         """Initialise the embedding table from (vocab_size, embed_dim) vectors (e.g. GloVe)."""
-        expected = (self.cfg.vocab_size, self.cfg.embed_dim)
-        if tuple(vectors.shape) != expected:
-            raise ValueError(f"word vectors have shape {tuple(vectors.shape)}, expected {expected}")
-        if not np.isfinite(vectors).all():
-            raise ValueError("word vectors contain NaN or inf")
-        self.embedding.weight.copy_(torch.as_tensor(vectors, dtype=self.embedding.weight.dtype))
-        self.embedding.weight[self.cfg.pad_id].zero_()
+        load_word_vectors(self.embedding, vectors, self.cfg.pad_id)
 
     def forward(self, tokens: Tensor, lengths: Tensor) -> tuple[Tensor, Tensor]:
         if tokens.dim() != 2 or lengths.shape != (tokens.shape[0],):

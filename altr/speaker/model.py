@@ -26,6 +26,7 @@ from torch import Tensor, nn
 
 from altr.data.orientation import MOVE_DIM
 from altr.models.init import init_module, preserve_global_rng
+from altr.models.language import load_word_vectors
 from altr.models.visual import VisualEncoder, VisualEncoderConfig
 
 
@@ -100,16 +101,9 @@ class Speaker(nn.Module):
         if word_vectors is not None:
             self.load_word_vectors(word_vectors)
 
-    @torch.no_grad()
     def load_word_vectors(self, vectors: np.ndarray) -> None:
         """Initialise the word embeddings from (vocab_size, embed_dim) vectors (e.g. GloVe)."""
-        expected = (self.cfg.vocab_size, self.cfg.embed_dim)
-        if tuple(vectors.shape) != expected:
-            raise ValueError(f"word vectors have shape {tuple(vectors.shape)}, expected {expected}")
-        if not np.isfinite(vectors).all():
-            raise ValueError("word vectors contain NaN or inf")
-        self.embedding.weight.copy_(torch.as_tensor(vectors, dtype=self.embedding.weight.dtype))
-        self.embedding.weight[self.cfg.pad_id].zero_()
+        load_word_vectors(self.embedding, vectors, self.cfg.pad_id)
 
     # ------------------------------------------------------------------ encoder
     def encode(self, features: Tensor, orientations: Tensor, moves: Tensor, step_mask: Tensor) -> Encoded:
