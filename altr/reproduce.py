@@ -29,6 +29,7 @@ from paper_tables.common import (
     TableResult,
     add_common_arguments,
     atomic_write_text,
+    augmented_argument,
     environment,
     markdown_table,
     render_markdown,
@@ -82,7 +83,7 @@ def parse_args(argv: Sequence[str] | None) -> tuple[TableOptions, list[str]]:
     options = TableOptions(data_dir=resolve_data_dir(args.data_dir), out=out,
                            cache_dir=(args.cache or out / "runs").resolve(), scale=args.scale,
                            seed=args.seed, device=resolve_device(args.device),
-                           fresh=args.fresh, seeds=args.seeds)
+                           fresh=args.fresh, seeds=args.seeds, augmented=augmented_argument(args.augmented))
     return options, tables
 
 
@@ -138,7 +139,7 @@ def report_markdown(outcomes: Sequence[TableOutcome], options: TableOptions,
                           else f"`{p}`" for p in outcome.result.files.values())
         lines += [render_markdown(outcome.result), f"Files: {files}; "
                   f"table wall time {outcome.wall_s:.0f} s.", ""]
-    pretraining, agents, seen = [], [], set()
+    pretraining, agents, speakers, seen = [], [], [], set()
     for record in cache.used:
         if record.key in seen:
             continue
@@ -149,14 +150,21 @@ def report_markdown(outcomes: Sequence[TableOutcome], options: TableOptions,
                "from cache": record.reused,
                "trained at git": record.git.get("revision", "?")[:10] + (" (other revision)" if stale else ""),
                "curves": f"[png]({curve.relative_to(options.out)})" if curve else None}
-        if record.val_metrics:  # an agent run
+        if record.kind == "agent":
             row.update({"unseen SR": record.metric("val_unseen", "SR"), "unseen SPL": record.metric("val_unseen", "SPL")})
             agents.append(row)
+        elif record.kind == "speaker":
+            row.update({"unseen BLEU-4": record.metric("val_unseen", "bleu4"),
+                        "baseline BLEU-4": record.metric("val_unseen", "baseline_bleu4")})
+            speakers.append(row)
         else:
             pretraining.append(row)
     columns = ["run", "key", "train wall s", "from cache", "trained at git", "curves"]
     if pretraining:
         lines += ["## Pre-training runs", "", markdown_table(columns, pretraining), ""]
+    if speakers:
+        lines += ["## Speaker runs", "", markdown_table([*columns[:3], "unseen BLEU-4", "baseline BLEU-4", *columns[3:]],
+                                                        speakers), ""]
     if agents:
         lines += ["## Agent runs", "", markdown_table([*columns[:3], "unseen SR", "unseen SPL", *columns[3:]], agents), ""]
     return "\n".join(lines)

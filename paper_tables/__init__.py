@@ -9,6 +9,7 @@ asked for with --tables.
 
 TABLES: dict[str, str] = {
     "1": "paper_tables.table1_negative_mining",
+    "2": "paper_tables.table2_ranked_augmentation",
     "3": "paper_tables.table3_tasks",
     "fig3": "paper_tables.figure3_alignment",
     "4": "paper_tables.table4_leaderboard",
@@ -18,4 +19,4 @@ TABLES: dict[str, str] = {
     "ablation": "paper_tables.ablation_pretrain",
     "ws": "paper_tables.warm_start",
 }
-DEFAULT_TABLES: tuple[str, ...] = ("1", "3", "fig3", "4", "5", "6", "fig4")
+DEFAULT_TABLES: tuple[str, ...] = ("1", "2", "3", "fig3", "4", "5", "6", "fig4")

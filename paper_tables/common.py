@@ -42,6 +42,7 @@ class TableOptions:
     device: str = "cpu"
     fresh: bool = False  # retrain even when the run cache holds a matching run
     seeds: tuple[int, ...] = ()  # tables that judge claims over seeds train each row per seed
+    augmented: Path | None = None  # the user's augmented R2R file, instead of our speaker's
 
     def all_seeds(self) -> tuple[int, ...]:
         """The seeds a table trains each row with: `seeds`, or just `seed`."""
@@ -65,6 +66,10 @@ def add_common_arguments(parser: argparse.ArgumentParser) -> None:
                         help="run cache directory (default: results/runs/ in the repository)")
     parser.add_argument("--device", default="auto", help="torch device, or 'auto'")
     parser.add_argument("--fresh", action="store_true", help="retrain even if cached")
+    parser.add_argument("--augmented", type=Path, default=None,
+                        help="an augmented instruction set in the R2R JSON format (e.g. Fried et al.'s "
+                             "R2R_literal_speaker_data_augmentation_paths.json) for Table 2 and ALTR's "
+                             "training data, instead of the one our speaker writes (default)")
 
 
 def parse_table_options(argv: Sequence[str] | None, table: str, module: str,
@@ -82,7 +87,17 @@ def parse_table_options(argv: Sequence[str] | None, table: str, module: str,
         device=resolve_device(args.device),
         fresh=args.fresh,
         seeds=args.seeds,
+        augmented=augmented_argument(args.augmented),
     )
+
+
+def augmented_argument(path: Path | None) -> Path | None:
+    """--augmented resolved, or an error naming it when it is not a file."""
+    if path is None:
+        return None
+    if not path.is_file():
+        raise SystemExit(f"error: --augmented {path}: no such file")
+    return path.resolve()
 
 
 def table_main(argv: Sequence[str] | None, name: str, module: str, title: str, run: Any) -> TableResult:

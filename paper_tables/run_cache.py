@@ -64,13 +64,22 @@ def resolved_config_dict(cfg: Any) -> dict[str, Any]:
     return fields
 
 
+def _in_cache(value: str, root: Path) -> str:
+    """A path inside the cache as "cache:<relative path>", so a moved cache keeps its keys."""
+    path = Path(value).resolve()
+    if path.is_relative_to(root):
+        return f"cache:{path.relative_to(root)}"
+    return value
+
+
 def config_key(cfg: Any, root: Path | None = None) -> str:
     fields = resolved_config_dict(cfg)
-    pretrained = fields.get("pretrained")
-    if pretrained and root is not None:
-        path = Path(pretrained).resolve()
-        if path.parent == Path(root).resolve():
-            fields["pretrained"] = f"cache:{path.name}"
+    if root is not None:
+        root = Path(root).resolve()
+        if fields.get("pretrained"):
+            fields["pretrained"] = _in_cache(fields["pretrained"], root)
+        if "train_data" in fields:  # e.g. an augmented set or a Table 2 subset in the cache
+            fields["train_data"] = [_in_cache(v, root) if v.endswith(".json") else v for v in fields["train_data"]]
     blob = json.dumps(fields, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
@@ -122,6 +131,16 @@ def trained_agent(result: Any) -> Trained:
                    wall_s=float(result.wall_s), summary=agent_history_summary(history), diagnostics={})
 
 
+def trained_speaker(result: Any) -> Trained:
+    from altr.training import CHECKPOINT_NAME
+
+    history = list(result.history)
+    steps = float(history[-1]["step"]) if history else 0.0
+    return Trained(checkpoint=Path(result.out_dir) / CHECKPOINT_NAME, history=history, val_auc={},
+                   val_metrics={k: float(v) for k, v in dict(result.val_metrics).items()},
+                   wall_s=float(result.wall_s), summary={"steps": steps}, diagnostics={})
+
+
 @dataclass(frozen=True)
 class RunRecord:
     key: str
@@ -139,6 +158,13 @@ class RunRecord:
     @property
     def run_dir(self) -> Path:
         return self.checkpoint.parent
+
+    @property
+    def kind(self) -> str:
+        """"agent", "speaker" or "pretraining", from the fields of the stored config."""
+        if "agent" in self.config:
+            return "agent"
+        return "speaker" if "max_decode_len" in self.config else "pretraining"
 
     def as_dict(self) -> dict[str, Any]:
         return {"key": self.key, "label": self.label, "checkpoint": str(self.checkpoint),
@@ -213,11 +239,16 @@ class RunCache:
 
     def _train(self, cfg: Any) -> Trained:
         from altr.agents.config import AgentConfig
+        from altr.speaker.config import SpeakerConfig
 
         if isinstance(cfg, AgentConfig):
             from altr.agents.trainer import train as train_agent
 
             return trained_agent(train_agent(cfg))
+        if isinstance(cfg, SpeakerConfig):
+            from altr.speaker.trainer import train as train_speaker
+
+            return trained_speaker(train_speaker(cfg))
         if self._train_fn is None:
             from altr.pretrain import train
 
