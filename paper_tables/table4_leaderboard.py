@@ -1,6 +1,7 @@
 """Table 4: the published R2R leaderboard (test split, single run, no beam search) beside our
-ALTR agent (RCM warm-started from CMA+NVS) and our RCM without pre-training on val unseen,
-and our test-split submission file.
+ALTR agent (RCM warm-started from CMA+NVS, trained on R2R train plus the augmented data, and
+on R2R train alone) and our RCM without pre-training on val unseen, and our test-split
+submission file.
 
     python -m paper_tables.table4_leaderboard [--data-dir DIR] [--scale default]
 
@@ -14,7 +15,15 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
-from paper_tables.agent_runs import METRICS, agent_scale, baseline_and_altr, scale_note
+from paper_tables.agent_runs import (
+    METRICS,
+    agent_runs,
+    agent_scale,
+    baseline_and_altr,
+    pretraining_run,
+    scale_note,
+)
+from paper_tables.augmented_data import augmented_set
 from paper_tables.common import (
     TableOptions,
     TableResult,
@@ -32,6 +41,7 @@ SUBMISSION_NAME = "altr_test_submission.json"
 RANDOM_SEED = 0
 # Our floor, named for what it does (the leaderboard's "Random" is a different agent).
 RANDOM_WALK = "Random walk (ours)"
+ALTR_ROW = "ALTR, R2R train + augmented (ours)"
 
 
 def random_agent_row(options: TableOptions) -> dict[str, Any]:
@@ -61,23 +71,35 @@ def write_submission(record: RunRecord, options: TableOptions) -> Any:
     return path
 
 
+def altr_with_augmented_data(options: TableOptions, cache: RunCache) -> RunRecord:
+    """ALTR as the paper trains it: RCM warm-started from CMA+NVS, trained on R2R train plus
+    the augmented set (ours, or --augmented), one run at the first agent seed."""
+    source = pretraining_run(options, cache, "CMA+NVS")
+    aug = augmented_set(options, cache)
+    return agent_runs(options, cache, "rcm", "both", source, "rcm/warm-CMA+NVS/train+aug",
+                      train_data=("train", str(aug.path)))[0]
+
+
 def run(options: TableOptions, cache: RunCache) -> TableResult:
     start = time.perf_counter()
     first, baseline, altr = baseline_and_altr(options, cache)
+    altr_aug = altr_with_augmented_data(first, cache)
     rows: list[dict[str, Any]] = [{"agent": name, "source": "paper", "split": "test", **values}
                                   for name, values in TABLE4_TEST.items()]
     rows.append(random_agent_row(options))
-    for name, record in (("RCM, no pre-training (ours)", baseline), ("ALTR (ours)", altr)):
+    for name, record in (("RCM, no pre-training (ours)", baseline), ("ALTR, R2R train only (ours)", altr),
+                         (ALTR_ROW, altr_aug)):
         rows.append({"agent": name, "source": "ours", "split": "val_unseen",
                      **{m: record.metric("val_unseen", m) for m in METRICS}})
-    submission = write_submission(altr, options)
+    submission = write_submission(altr_aug, options)
     paper = {"ALTR": TABLE5_TASK_ABLATION[("rcm", True, True)]["val_unseen"]["SPL"],
              "RCM": TABLE5_TASK_ABLATION[("rcm", False, False)]["val_unseen"]["SPL"]}
-    ours = {"ALTR": altr.metric("val_unseen", "SPL"), "RCM": baseline.metric("val_unseen", "SPL")}
+    ours = {"ALTR": altr_aug.metric("val_unseen", "SPL"), "RCM": baseline.metric("val_unseen", "SPL")}
+    spl = {name: r.metric("val_unseen", "SPL") for name, r in (("train", altr), ("train+aug", altr_aug))}
     result = TableResult(
         name=NAME, title=TITLE, columns=COLUMNS, rows=rows,
-        checks=[check_ordering("ALTR beats RCM without pre-training (SPL; paper: Table 5's val-unseen rows)",
-                               "val_unseen", (("ALTR", "RCM"),), paper, ours)],
+        checks=[check_ordering("ALTR (train + augmented) beats RCM without pre-training (SPL; paper: Table 5's "
+                               "val-unseen rows)", "val_unseen", (("ALTR", "RCM"),), paper, ours)],
         notes=["Paper rows: the R2R test leaderboard as printed in the paper. Our rows: val unseen, "
                "one run each (seed --seed); the test split has no goals, so we give no test score.",
                f"Our test submission (greedy, one trajectory per instruction): `{submission.name}` "
@@ -85,10 +107,12 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
                f"'{RANDOM_WALK}' takes STOP or one of the candidates uniformly at random at every step, so it "
                "often stops at once: it is not the official Random agent (a random heading, then five steps "
                "forward), which scores SR 15.6 / SPL 14.4 on the real val unseen (REFERENCE.md).",
-               "ALTR here is RCM warm-started from CMA+NVS trained on R2R train only; the paper's "
-               "also trains on the speaker-augmented data (a later issue).",
+               f"'{ALTR_ROW}' is the paper's ALTR: RCM warm-started from CMA+NVS, trained on R2R train plus "
+               "the augmented set of Table 2 (the submission is its). The augmented data moves ALTR's val-unseen "
+               f"SPL from {spl['train']:.1f} (train only) to {spl['train+aug']:.1f}. Our RCM baseline is trained "
+               "on R2R train only.",
                scale_note(first)],
-        runs=[run_entry(r) for r in (baseline, altr)], wall_s=time.perf_counter() - start)
+        runs=[run_entry(r) for r in (baseline, altr, altr_aug)], wall_s=time.perf_counter() - start)
     result = write_table(result, options)
     result.files["submission"] = submission
     return result
