@@ -10,8 +10,9 @@ Everything is cached beside the speaker run, by what it was computed from:
 - subsets: <cache>/augmented-subsets/<content hash of the subset>.json, so an agent trained
   on one is keyed by what it holds (the run cache keys files inside it by their relative path).
 
-Sizes per scale (AUGMENT_SIZE): Fried et al. sampled about 178 k paths; generating that many
-takes this machine's one core about half an hour, so the real scale makes 60 k (see the README).
+Sizes per scale (AUGMENT_SIZE): the real and paper scales make as many paths as Fried et al.
+(about 178 k; a few minutes on one CPU core), the embedded scales what their smaller train
+sets need for Table 2's subsets.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ from paper_tables.run_cache import RunCache, RunRecord, _locked
 # altr.pretrain scale -> altr.speaker scale, as agent_runs.AGENT_SCALE maps the agents.
 SPEAKER_SCALE = {"smoke": "smoke", "default": "default", "real_quick": "real", "real": "real", "paper": "paper"}
 # Paths the augmentation stage samples and the speaker describes, per speaker scale.
-AUGMENT_SIZE = {"smoke": 600, "default": 6000, "real": 60_000, "paper": 178_000}
+AUGMENT_SIZE = {"smoke": 300, "default": 6000, "real": 178_000, "paper": 178_000}
 AUGMENT_SEED = 0
 SCORES_DIR, SUBSETS_DIR = "augmented-scores", "augmented-subsets"
 

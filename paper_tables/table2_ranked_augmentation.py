@@ -11,9 +11,10 @@ run (the model ALTR warm-starts from; the paper ranks with its CMA model), the s
 run per subset and seed (no warm start, so only the data differs between rows).
 
 Subset sizes: the paper's 1% and 2% of Fried et al.'s 178 k pairs are 1,780 and 3,560 pairs,
-an eighth and a quarter of R2R train's 14,039 instructions. Our augmented set is smaller, so
-the subsets keep the paper's number of pairs (scaled by the train-set size on a generated
-world) rather than its percentage; the table says which share of our set that is.
+an eighth and a quarter of R2R train's 14,039 instructions. On the real data our set has
+178 k pairs too; the generated worlds have smaller train sets and augmented sets, so the
+subsets keep the paper's number of pairs scaled by the train-set size rather than its
+percentage, and the table says which share of our set that is.
 
 Where the data holds pairs of known quality (the embedded world's R2R_aug.json, whose
 corruptions are recorded), the table also reports the Spearman rank correlation of each

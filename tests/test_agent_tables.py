@@ -14,8 +14,10 @@ import matplotlib.image
 import pytest
 
 from altr.agents.config import AgentConfig
+from altr.speaker.config import SpeakerConfig
 from paper_tables import (
     figure4_trajectories,
+    table2_ranked_augmentation,
     table4_leaderboard,
     table5_agent_pretraining,
     table6_encoders,
@@ -95,12 +97,16 @@ def test_agent_run_key_follows_the_pretraining_run_not_the_cache_location(tmp_pa
 
 
 class ShrunkRuns(RunCache):
-    """The run cache with every agent run shrunk to a few steps and validation instructions."""
+    """The run cache with every agent and speaker run shrunk to a few steps and validation
+    instructions."""
 
     def run(self, cfg, label):
         if isinstance(cfg, AgentConfig):
             cfg = dataclasses.replace(cfg, steps=8, batch_size=4, log_every=4, checkpoint_every=8, bc_warmup_steps=4,
                                       val_max_instructions=10, progress=False)
+        if isinstance(cfg, SpeakerConfig):
+            cfg = dataclasses.replace(cfg, steps=6, batch_size=4, log_every=2, checkpoint_every=6, val_max_paths=6,
+                                      max_decode_len=12, progress=False)
         return super().run(cfg, label)
 
 
@@ -118,7 +124,7 @@ def agent_tables(smoke_data_dir, tmp_path_factory):
     cache = ShrunkRuns(options.cache_dir, make_config=tiny_pretraining)
     results = {}
     for module in (table5_agent_pretraining, table6_encoders, table4_leaderboard, figure4_trajectories,
-                   warm_start):
+                   warm_start, table2_ranked_augmentation):
         results[module.NAME] = module.run(dataclasses.replace(options, out=root / module.NAME), cache)
     return results, cache
 
@@ -163,11 +169,19 @@ def test_warm_start_table_is_table6s_neither_and_both_rows_without_training(agen
 def test_table4_lists_the_leaderboard_beside_ours_and_writes_a_test_submission(agent_tables, smoke_data_dir):
     from altr.data import DataDir
 
-    results, _ = agent_tables
+    results, cache = agent_tables
     table = results["table4"]
     ours = [r for r in table.rows if r["source"] == "ours"]
-    assert [r["agent"] for r in ours] == [table4_leaderboard.RANDOM_WALK, "RCM, no pre-training (ours)", "ALTR (ours)"]
+    assert [r["agent"] for r in ours] == [table4_leaderboard.RANDOM_WALK, "RCM, no pre-training (ours)",
+                                          "ALTR, R2R train only (ours)", table4_leaderboard.ALTR_ROW]
     assert all(r["split"] == "val_unseen" for r in ours)
+    runs = {r["label"]: r for r in table.runs}
+    assert set(runs) == {"rcm/warm-none/seed0", "rcm/warm-CMA+NVS/seed0", "rcm/warm-CMA+NVS/train+aug/seed0"}
+    augmented = [r for r in cache.used if r.label == "rcm/warm-CMA+NVS/train+aug/seed0"][0]
+    train_data = augmented.config["train_data"]
+    assert train_data[0] == "train" and Path(train_data[1]).is_file() and len(train_data) == 2
+    assert Path(train_data[1]).parent == [r for r in cache.used if r.kind == "speaker"][0].run_dir
+    assert augmented.config["warm_start"] == "both"
     assert all(r["split"] == "test" for r in table.rows if r["source"] == "paper")
     submission = json.loads(table.files["submission"].read_text())
     test_ids = {i.instr_id for i in DataDir(smoke_data_dir).instructions("test")}
@@ -230,3 +244,50 @@ def test_exported_runs_keep_the_results_file_and_drop_machine_paths(agent_tables
     assert copied == (cache.root / keys[0] / "results_val_unseen.json").read_bytes()
     with pytest.raises(SystemExit):
         export_runs.main(["--cache", str(cache.root), "--out", str(tmp_path), "0123456789abcdef=missing"])
+
+
+def test_table2_trains_rcm_on_each_ranked_subset_and_its_controls(agent_tables):
+    from altr.data.records import load_split_file
+
+    results, cache = agent_tables
+    table = results["table2"]
+    strategies = list(table2_ranked_augmentation.STRATEGIES)
+    assert [(r["size"], r["strategy"]) for r in table.rows] == [(s, k) for s in ("1%", "2%") for k in strategies]
+    assert [c.claim for c in table.checks] == [f"CMA's top {p}% beats its bottom {p}% (SPL)" for p in (1, 2)]
+    assert all(c.paper_holds for c in table.checks)
+    runs = [r for r in cache.used if r.label.startswith("rcm/aug-")]
+    assert len({r.key for r in runs}) == 16, "8 subsets x 2 seeds, each its own run"
+    subsets = {}
+    for record in runs:
+        (path,) = record.config["train_data"]  # no human instructions, as the paper
+        assert record.config["warm_start"] == "none"
+        subsets[record.label.rsplit("/", 1)[0]] = load_split_file(Path(path))
+    for row in table.rows:
+        pct = row["size"].rstrip("%")
+        assert len(subsets[f"rcm/aug-{row['strategy'].replace(' ', '-')}-{pct}pct"]) == row["pairs"]
+    for pct in (1, 2):
+        top, bottom = (subsets[f"rcm/aug-{s}-{pct}pct"] for s in ("top", "bottom"))
+        assert not {r.path_id for r in top} & {r.path_id for r in bottom}
+    quality = table.files["quality"].read_text().splitlines()
+    assert quality[0].startswith("ranker,spearman_vs_quality") and len(quality) == 4
+
+
+def test_table2_subsets_hold_the_highest_and_lowest_cma_scores(agent_tables, smoke_data_dir):
+    import numpy as np
+
+    from paper_tables import augmented_data
+
+    _, cache = agent_tables
+    options = TableOptions(data_dir=smoke_data_dir, out=cache.root, cache_dir=cache.root, scale="smoke", device="cpu")
+    aug = augmented_data.augmented_set(options, cache)
+    cma_files = list((cache.root / augmented_data.SCORES_DIR / aug.digest).glob("cma-*.npy"))
+    assert len(cma_files) == 1
+    scores = np.load(cma_files[0])
+    assert scores.shape == (len(aug),) and np.isfinite(scores).all()
+    n = 20
+    chosen = table2_ranked_augmentation.subsets(augmented_data.ranked_indices(scores),
+                                                np.arange(len(aug)), n, len(aug))
+    assert min(scores[chosen["top"]]) >= np.sort(scores)[-n]
+    assert max(scores[chosen["bottom"]]) <= np.sort(scores)[n - 1]
+    again = table2_ranked_augmentation.subsets(np.arange(len(aug)), np.arange(len(aug)), n, len(aug))
+    assert (again["random"] == chosen["random"]).all(), "the random control is seeded"
