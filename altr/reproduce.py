@@ -114,6 +114,27 @@ def reproduce(options: TableOptions, tables: Sequence[str], cache: RunCache,
     return outcomes
 
 
+STAGE_COLUMNS = ["stage", "runs", "trained now", "from cache", "wall s now"]
+STAGES = (("pretraining", "pre-training"), ("speaker", "speaker"), ("agent", "agents"))
+
+
+def stage_rows(cache: RunCache, outcomes: Sequence[TableOutcome], total_s: float) -> list[dict]:
+    """Runs and training wall time of each stage in this reproduction (runs found in the
+    cache cost nothing now); the rest of the time (augmenting and scoring data, evaluating,
+    plotting) is the tables' own."""
+    unique = {record.key: record for record in cache.used}.values()
+    rows, trained_s = [], 0.0
+    for kind, name in STAGES:
+        records = [r for r in unique if r.kind == kind]
+        fresh = [r for r in records if not r.reused]
+        trained_s += sum(r.wall_s for r in fresh)
+        rows.append({"stage": name, "runs": len(records), "trained now": len(fresh),
+                     "from cache": len(records) - len(fresh), "wall s now": sum(r.wall_s for r in fresh)})
+    rows.append({"stage": "tables (augmentation, scoring, evaluation, figures)", "runs": len(outcomes),
+                 "trained now": None, "from cache": None, "wall s now": max(total_s - trained_s, 0.0)})
+    return rows
+
+
 def report_markdown(outcomes: Sequence[TableOutcome], options: TableOptions,
                     cache: RunCache, total_s: float) -> str:
     env = environment(options)
@@ -139,6 +160,9 @@ def report_markdown(outcomes: Sequence[TableOutcome], options: TableOptions,
                           else f"`{p}`" for p in outcome.result.files.values())
         lines += [render_markdown(outcome.result), f"Files: {files}; "
                   f"table wall time {outcome.wall_s:.0f} s.", ""]
+        for path in outcome.result.files.values():  # the figures, shown where they are discussed
+            if path.suffix == ".png" and path.is_relative_to(options.out):
+                lines += [f"![{outcome.key}: {path.stem}]({path.relative_to(options.out)})", ""]
     pretraining, agents, speakers, seen = [], [], [], set()
     for record in cache.used:
         if record.key in seen:
@@ -159,6 +183,7 @@ def report_markdown(outcomes: Sequence[TableOutcome], options: TableOptions,
             speakers.append(row)
         else:
             pretraining.append(row)
+    lines += ["## Wall time per stage", "", markdown_table(STAGE_COLUMNS, stage_rows(cache, outcomes, total_s)), ""]
     columns = ["run", "key", "train wall s", "from cache", "trained at git", "curves"]
     if pretraining:
         lines += ["## Pre-training runs", "", markdown_table(columns, pretraining), ""]

@@ -10,9 +10,10 @@ Everything is cached beside the speaker run, by what it was computed from:
 - subsets: <cache>/augmented-subsets/<content hash of the subset>.json, so an agent trained
   on one is keyed by what it holds (the run cache keys files inside it by their relative path).
 
-Sizes per scale (AUGMENT_SIZE): the real and paper scales make as many paths as Fried et al.
-(about 178 k; a few minutes on one CPU core), the embedded scales what their smaller train
-sets need for Table 2's subsets.
+Sizes per scale (AUGMENT_SIZE): Fried et al. made about 178 k paths; R2R's 61 train houses
+hold only 169,366 that qualify once both directions of every train path are excluded, so the
+real and paper scales make 160 k (a few minutes on one CPU core). The embedded scales make
+what their smaller train sets need for Table 2's subsets.
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ from paper_tables.run_cache import RunCache, RunRecord, _locked
 # altr.pretrain scale -> altr.speaker scale, as agent_runs.AGENT_SCALE maps the agents.
 SPEAKER_SCALE = {"smoke": "smoke", "default": "default", "real_quick": "real", "real": "real", "paper": "paper"}
 # Paths the augmentation stage samples and the speaker describes, per speaker scale.
-AUGMENT_SIZE = {"smoke": 300, "default": 6000, "real": 178_000, "paper": 178_000}
+AUGMENT_SIZE = {"smoke": 300, "default": 6000, "real": 160_000, "paper": 160_000}
 AUGMENT_SEED = 0
 SCORES_DIR, SUBSETS_DIR = "augmented-scores", "augmented-subsets"
 

@@ -12,7 +12,7 @@ run per subset and seed (no warm start, so only the data differs between rows).
 
 Subset sizes: the paper's 1% and 2% of Fried et al.'s 178 k pairs are 1,780 and 3,560 pairs,
 an eighth and a quarter of R2R train's 14,039 instructions. On the real data our set has
-178 k pairs too; the generated worlds have smaller train sets and augmented sets, so the
+160 k pairs (1.1% and 2.2% of it); the generated worlds have smaller train sets and augmented sets, so the
 subsets keep the paper's number of pairs scaled by the train-set size rather than its
 percentage, and the table says which share of our set that is.
 

@@ -94,3 +94,29 @@ def test_report_plots_and_links_the_curves_of_runs_that_logged_scalars(options):
             assert matplotlib.image.imread(png).ndim == 3
         else:
             assert not png.exists()
+
+
+def test_report_embeds_the_figures_and_times_each_stage(options):
+    from paper_tables.common import TableResult
+
+    trainer = FakeTrainer()
+    cache = RunCache(options.cache_dir, train_fn=trainer, make_config=fake_config)
+    outcomes = reproduce.reproduce(options, ["1"], cache, echo=False)
+    figure = options.out / "figure9" / "figure9.png"
+    figure.parent.mkdir(parents=True)
+    figure.write_bytes(b"png")
+    drawn = TableResult(name="figure9", title="Figure 9", columns=["x"], rows=[{"x": 1}],
+                        files={"png": figure, "csv": figure.with_suffix(".csv")})
+    outcomes.append(reproduce.TableOutcome("fig9", drawn, None, 1.0))
+    report = reproduce.report_markdown(outcomes, options, cache, total_s=1000.0)
+    assert "![fig9: figure9](figure9/figure9.png)" in report
+    assert report.count("![") == 1, "only figures are embedded"
+    stages = report.split("## Wall time per stage")[1].split("\n## ")[0]
+    trained = sum(r.wall_s for r in {r.key: r for r in cache.used}.values())
+    assert f"| pre-training | 7 | 7 | 0 | {trained:.1f} |" in stages
+    assert "| agents | 0 | 0 | 0 | 0 |" in stages
+    assert f"| {1000.0 - trained:.1f} |" in stages, "the rest of the time is the tables' own"
+    cached = RunCache(options.cache_dir, train_fn=trainer, make_config=fake_config)
+    again = reproduce.report_markdown(reproduce.reproduce(options, ["1"], cached, echo=False), options, cached,
+                                      total_s=5.0)
+    assert "| pre-training | 7 | 0 | 7 | 0 |" in again.split("## Wall time per stage")[1]
