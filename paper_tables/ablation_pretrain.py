@@ -49,9 +49,10 @@ VARIANTS: tuple[tuple[str, dict[str, Any]], ...] = (
 
 
 def variant_records(options: TableOptions, cache: RunCache) -> dict[str, list[Any]]:
-    return {name: [cache.pretrain(dataclasses.replace(options, seeds=()), TASKS, NEGATIVES,
-                                  label=f"ablation/{name}/seed{options.seed}", **overrides)]
-            for name, overrides in VARIANTS}
+    single = dataclasses.replace(options, seeds=())
+    return cache.runs_per_row({name: [(cache.row_config(single, TASKS, NEGATIVES, **overrides),
+                                       f"ablation/{name}/seed{options.seed}")]
+                               for name, overrides in VARIANTS})
 
 
 def build_rows(records: dict[str, list[Any]]) -> list[dict[str, Any]]:

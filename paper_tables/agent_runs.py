@@ -54,11 +54,30 @@ def agent_config(options: TableOptions, agent: str, warm_start: str, pretrained:
                               seed=seed, device=options.device, **overrides)
 
 
+@dataclasses.dataclass(frozen=True)
+class AgentRow:
+    """The runs of one table row: an `agent_config` per seed of the table options."""
+
+    agent: str
+    warm_start: str
+    pretrained: RunRecord | None
+    label: str
+    overrides: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+
+
+def agent_row_runs(options: TableOptions, cache: RunCache, rows: Mapping[str, AgentRow]) -> dict[str, list[RunRecord]]:
+    """{row name: [agent run per seed]}, the runs of all rows asked of the cache at once, so
+    that processes sharing the cache (`altr.reproduce --jobs`) split them."""
+    return cache.runs_per_row({name: [(agent_config(options, row.agent, row.warm_start, row.pretrained, seed,
+                                                    **row.overrides), f"{row.label}/seed{seed}")
+                                      for seed in options.all_seeds()]
+                               for name, row in rows.items()})
+
+
 def agent_runs(options: TableOptions, cache: RunCache, agent: str, warm_start: str,
                pretrained: RunRecord | None, label: str, **overrides: Any) -> list[RunRecord]:
     """One agent run per seed of the table options, through the cache."""
-    return [cache.run(agent_config(options, agent, warm_start, pretrained, seed, **overrides), f"{label}/seed{seed}")
-            for seed in options.all_seeds()]
+    return agent_row_runs(options, cache, {label: AgentRow(agent, warm_start, pretrained, label, overrides)})[label]
 
 
 def full_rate_warm_start(options: TableOptions) -> dict[str, Any]:
@@ -141,6 +160,6 @@ def baseline_and_altr(options: TableOptions, cache: RunCache) -> tuple[TableOpti
     they were made with (for the notes)."""
     source = pretraining_run(options, cache, "CMA+NVS")
     single = dataclasses.replace(options, seeds=())
-    baseline = agent_runs(single, cache, "rcm", "none", None, "rcm/warm-none")[0]
-    altr = agent_runs(single, cache, "rcm", "both", source, "rcm/warm-CMA+NVS")[0]
-    return single, baseline, altr
+    runs = agent_row_runs(single, cache, {"baseline": AgentRow("rcm", "none", None, "rcm/warm-none"),
+                                          "altr": AgentRow("rcm", "both", source, "rcm/warm-CMA+NVS")})
+    return single, runs["baseline"][0], runs["altr"][0]

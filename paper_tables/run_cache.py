@@ -8,8 +8,14 @@ run is never reused: it is trained again, and the trainer resumes from its own c
 <root>/<key>/history.json, and whatever the trainer writes into its out_dir, which is
 <root>/<key>/ itself. The key covers every config field except NOT_KEYED (out_dir, progress
 bars, resume); the code revision is recorded (not keyed) and shown in reports, and
-`fresh=True` retrains regardless. An agent's `pretrained` run is keyed by its cache key when
-it lies in the cache (so a moved cache keeps its keys), else by its path.
+`fresh=True` retrains every run recorded before the session began (`fresh_since`). An agent's
+`pretrained` run is keyed by its cache key when it lies in the cache (so a moved cache keeps
+its keys), else by its path.
+
+Processes may share a cache: a lock per key (<root>/<key>.lock) lets one train it while the
+others wait, then reuse it. `runs(items)` asks for several independent runs at once and
+trains first those no other process is training, so processes asking for the same runs
+(`python -m altr.reproduce --jobs N`) split them instead of queueing.
 
 A run trained outside the cache (e.g. a long `python -m altr.pretrain` run) is adopted with
 `python -m paper_tables.run_cache adopt RUN_DIR --cache DIR --scale S --data-dir D`: its
@@ -25,14 +31,16 @@ import hashlib
 import json
 import os
 import shutil
-from collections.abc import Callable, Iterator, Sequence
+import time
+from collections.abc import Callable, Hashable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from paper_tables.common import TableOptions, git_revision
 
 TrainFn = Callable[[Any], Any]  # PretrainConfig -> TrainResult
+Row = TypeVar("Row", bound=Hashable)  # what names a table row in `runs_per_row`
 # Config fields that do not change what a run computes (where it is written, progress bars,
 # resuming from its own checkpoint). data_dir is keyed: another world is another run.
 NOT_KEYED = ("out_dir", "progress", "resume")
@@ -187,14 +195,19 @@ def history_summary(history: Sequence[dict[str, Any]]) -> dict[str, float]:
 
 
 @contextlib.contextmanager
-def _locked(path: Path) -> Iterator[None]:
+def _locked(path: Path, blocking: bool = True) -> Iterator[bool]:
     """An exclusive advisory lock (flock) on `path`, held for the block; released by the OS
-    if the process dies, so a killed run never leaves the cache locked."""
+    if the process dies, so a killed run never leaves the cache locked. Yields whether the
+    lock is held: always when `blocking`, else only if no other process held it."""
     path.parent.mkdir(parents=True, exist_ok=True)
     with path.open("a") as handle:
-        fcntl.flock(handle, fcntl.LOCK_EX)
         try:
-            yield
+            fcntl.flock(handle, fcntl.LOCK_EX if blocking else fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            yield False
+            return
+        try:
+            yield True
         finally:
             fcntl.flock(handle, fcntl.LOCK_UN)
 
@@ -203,13 +216,16 @@ class RunCache:
     """`cache.run(cfg, label)` trains `cfg` unless a finished run with the same key exists."""
 
     def __init__(self, root: Path, train_fn: TrainFn | None = None, fresh: bool = False,
-                 make_config: Callable[..., Any] | None = None):
+                 make_config: Callable[..., Any] | None = None, fresh_since: float | None = None):
         self.root = Path(root)
         self._train_fn = train_fn
         self._make_config = make_config or pretrain_config
         self.fresh = fresh
         self.used: list[RunRecord] = []  # in order of use, for environment / report files
         self._fresh_done: set[str] = set()  # `fresh` retrains a key once per session
+        # With `fresh`, a record written since this time (by another process of the same
+        # session, e.g. a worker of `altr.reproduce --jobs`) is this session's: reused.
+        self._fresh_since = time.time() if fresh_since is None else fresh_since
 
     def _train(self, cfg: Any) -> Trained:
         from altr.agents.config import AgentConfig
@@ -228,20 +244,53 @@ class RunCache:
                  label: str, **overrides: Any) -> RunRecord:
         """The run of one table row: the config built from the table options (by
         `make_config`, `pretrain_config` unless a test injects another) run through the cache."""
-        return self.run(self._make_config(options, tasks, negatives, **overrides), label)
+        return self.run(self.row_config(options, tasks, negatives, **overrides), label)
+
+    def row_config(self, options: TableOptions, tasks: Sequence[str], negatives: Sequence[str],
+                   **overrides: Any) -> Any:
+        """The pre-training config of one table row, as `pretrain` builds it (for `runs`)."""
+        return self._make_config(options, tasks, negatives, **overrides)
 
     def run(self, cfg: Any, label: str) -> RunRecord:
+        return self.runs([(cfg, label)])[0]
+
+    def runs(self, items: Sequence[tuple[Any, str]]) -> list[RunRecord]:
+        """`[run(cfg, label) for cfg, label in items]`, records (and `used`) in that order, but
+        a key another process is training is left for later instead of waited on: a first
+        pass trains (or loads) the keys whose lock is free, a second waits for the others
+        and reuses them (or trains them, if their owner died). Two processes asking for the
+        same independent runs thus split them between themselves."""
+        records: list[RunRecord | None] = [None] * len(items)
+        try:
+            for blocking in (False, True):
+                for i, (cfg, label) in enumerate(items):
+                    if records[i] is None:
+                        records[i] = self._run_unless_busy(cfg, label, blocking)
+        finally:  # a failed run still leaves the ones before it in `used`, for the report
+            self.used.extend(record for record in records if record is not None)
+        return [record for record in records if record is not None]  # all: the 2nd pass blocks
+
+    def runs_per_row(self, rows: Mapping[Row, Sequence[tuple[Any, str]]]) -> dict[Row, list[RunRecord]]:
+        """The runs of several table rows ({row: [(cfg, label) per seed]}) through one `runs`
+        call, regrouped per row."""
+        records = iter(self.runs([item for items in rows.values() for item in items]))
+        return {row: [next(records) for _ in items] for row, items in rows.items()}
+
+    def _run_unless_busy(self, cfg: Any, label: str, blocking: bool) -> RunRecord | None:
+        """The run of `cfg`, or None when not `blocking` and another process holds its lock."""
         key = config_key(cfg, self.root)
         run_dir = self.root / key
         record_path = run_dir / "run.json"
         # One process trains a key at a time: a second one (another table script sharing the
         # cache) waits on the lock, then finds the finished record and reuses it.
-        with _locked(self.root / f"{key}.lock"):
-            reuse = record_path.is_file() and not (self.fresh and key not in self._fresh_done)
+        with _locked(self.root / f"{key}.lock", blocking) as held:
+            if not held:
+                return None
+            reuse = record_path.is_file() and not (self.fresh and key not in self._fresh_done
+                                                   and record_path.stat().st_mtime < self._fresh_since)
             record = self._load(record_path, label) if reuse else None
             if record is None:
                 record = self._train_and_store(cfg, key, label, run_dir)
-        self.used.append(record)
         return record
 
     def _load(self, record_path: Path, label: str) -> RunRecord | None:

@@ -89,10 +89,10 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
 
     start = time.perf_counter()
     seeds = options.all_seeds()
-    records = {negatives: [cache.pretrain(dataclasses.replace(options, seed=seed), ("cma",), negatives,
-                                          label=f"cma/{row_name(negatives)}/seed{seed}")
-                           for seed in seeds]
-               for negatives in TABLE1_ROWS}
+    records = cache.runs_per_row({negatives: [(cache.row_config(dataclasses.replace(options, seed=seed), ("cma",),
+                                                                negatives), f"cma/{row_name(negatives)}/seed{seed}")
+                                              for seed in seeds]
+                                  for negatives in TABLE1_ROWS})
     rows, ours = build_rows(records)
     per_seed = per_seed_auc(records, row_name)
     verdicts = [f"\"{claim}\" holds on val unseen in {seed_verdicts(pairs, [v['val_unseen'] for v in per_seed])}"

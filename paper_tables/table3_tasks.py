@@ -91,10 +91,10 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
     import dataclasses
 
     start = time.perf_counter()
-    records = {tasks: [cache.pretrain(dataclasses.replace(options, seed=seed), tasks, ALL_NEGATIVES,
-                                      label=f"{row_name(tasks).lower()}/PS+PR+RW/seed{seed}")
-                       for seed in options.all_seeds()]
-               for tasks in ROWS}
+    records = cache.runs_per_row({tasks: [(cache.row_config(dataclasses.replace(options, seed=seed), tasks,
+                                                            ALL_NEGATIVES), f"{row_name(tasks).lower()}/PS+PR+RW/seed{seed}")
+                                          for seed in options.all_seeds()]
+                                  for tasks in ROWS})
     rows, ours = build_rows(records)
     per_seed = per_seed_auc(records, row_name)
     seeds = options.all_seeds()

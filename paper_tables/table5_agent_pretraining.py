@@ -14,7 +14,8 @@ from paper_tables.agent_runs import (
     AGENT_NAMES,
     PAPER_AGENT_KEYS,
     PRETRAININGS,
-    agent_runs,
+    AgentRow,
+    agent_row_runs,
     markdown_view,
     metric_cells,
     metric_columns,
@@ -64,9 +65,10 @@ def table5_checks(ours: dict[str, float]) -> list:
 def train_rows(options: TableOptions, cache: RunCache) -> dict[str, list[RunRecord]]:
     """{"<agent>/<source>": [agent run per seed]} (the pre-training runs first, in the cache)."""
     pretrained = {name: pretraining_run(options, cache, name) for name in PRETRAININGS}
-    return {f"{agent}/{source}": agent_runs(options, cache, agent, "none" if source == "none" else "both",
-                                            pretrained.get(source), f"{agent}/warm-{source}")
-            for agent in AGENTS for source in SOURCES}
+    return agent_row_runs(options, cache, {
+        f"{agent}/{source}": AgentRow(agent, "none" if source == "none" else "both", pretrained.get(source),
+                                      f"{agent}/warm-{source}")
+        for agent in AGENTS for source in SOURCES})
 
 
 def run(options: TableOptions, cache: RunCache) -> TableResult:

@@ -11,7 +11,8 @@ from collections.abc import Sequence
 from typing import Any
 
 from paper_tables.agent_runs import (
-    agent_runs,
+    AgentRow,
+    agent_row_runs,
     full_rate_warm_start,
     markdown_view,
     metric_cells,
@@ -57,15 +58,15 @@ def row_records(options: TableOptions, cache: RunCache, names: Sequence[str]) ->
     returned in the order of `names`."""
     source = pretraining_run(options, cache, "CMA+NVS")
     warm_of = {name: warm for name, warm, _ in ROWS}
-    records: dict[str, list[RunRecord]] = {}
+    rows: dict[str, AgentRow] = {}
     for name in sorted(names, key=TRAINING_ORDER.index):
         if name == FULL_RATE:
-            records[name] = agent_runs(options, cache, "rcm", "both", source, "rcm/warm-CMA+NVS-full-rate",
-                                       **full_rate_warm_start(options))
+            rows[name] = AgentRow("rcm", "both", source, "rcm/warm-CMA+NVS-full-rate", full_rate_warm_start(options))
             continue
         warm = warm_of[name]
         label = "rcm/warm-none" if warm == "none" else f"rcm/warm-CMA+NVS{'' if warm == 'both' else '-' + warm}"
-        records[name] = agent_runs(options, cache, "rcm", warm, None if warm == "none" else source, label)
+        rows[name] = AgentRow("rcm", warm, None if warm == "none" else source, label)
+    records = agent_row_runs(options, cache, rows)
     return {name: records[name] for name in names}
 
 

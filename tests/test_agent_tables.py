@@ -97,11 +97,15 @@ def test_agent_run_key_follows_the_pretraining_run_not_the_cache_location(tmp_pa
 class ShrunkRuns(RunCache):
     """The run cache with every agent run shrunk to a few steps and validation instructions."""
 
-    def run(self, cfg, label):
+    def runs(self, items):  # `run` is `runs` of one item
+        return super().runs([(self.shrunk(cfg), label) for cfg, label in items])
+
+    @staticmethod
+    def shrunk(cfg):
         if isinstance(cfg, AgentConfig):
             cfg = dataclasses.replace(cfg, steps=8, batch_size=4, log_every=4, checkpoint_every=8, bc_warmup_steps=4,
                                       val_max_instructions=10, progress=False)
-        return super().run(cfg, label)
+        return cfg
 
 
 def tiny_pretraining(options, tasks, negatives):
