@@ -1,5 +1,5 @@
 # One entry point for users and CI.
-#   make run    install everything (venv, Rust extension) and run the main job
+#   make run    install everything (venv, Rust extension) and run the main job (2 processes)
 #   make test   install everything and run every test (cargo, pytest, stub check, lint, mypy)
 # The virtual environment lives outside the checkout so that a fresh clone (CI) reuses it
 # instead of downloading torch again; set ALTR_VENV to put it elsewhere.
@@ -23,8 +23,9 @@ setup: $(STAMP) develop
 develop: $(STAMP)
 	cd $(CURDIR) && VIRTUAL_ENV=$(ALTR_VENV) $(ALTR_VENV)/bin/maturin develop --release --quiet
 
+# Two processes share the run cache, one single-threaded run per core (a 2-core machine).
 run: setup
-	$(PY) -m altr.reproduce
+	$(PY) -m altr.reproduce --jobs 2
 
 test: setup test-rust test-python lint
 

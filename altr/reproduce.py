@@ -1,12 +1,23 @@
 """Regenerate the paper's tables and write results/REPORT.md.
 
     python -m altr.reproduce [--data-dir DIR] [--scale default] [--tables 1,3,fig3,4,5,6,fig4] [--out DIR]
+                             [--jobs N]
 
 Runs the table scripts registered in `paper_tables.TABLES` in-process, sharing one run cache
 (<out>/runs/ unless --cache), so a configuration two tables need is trained once. Each
 table writes <out>/<name>/<name>.csv, .md and environment.json; REPORT.md collects them with
 our numbers beside the paper's and the ordering checks. A table that fails is reported (with
 its error) and the others still run; the exit status is then 1.
+
+--jobs N (default 1) starts N-1 worker processes beside this one. They run the same tables
+on the same run cache, into a scratch directory (<out>/.workers/, removed at the end), and
+print nothing. Each training run uses one thread, and the tables ask the cache for their
+independent runs together (`RunCache.runs`), which trains first the runs no other process
+is training: the processes split the training, and N free cores train N runs at once. Runs
+are deterministic given their config, so the tables are those of --jobs 1; only the
+report's "from cache" column shows which runs another process trained. A worker that fails
+costs time, not results: it is reported (exit status, end of its output) and the exit
+status stays that of this process's tables. Interrupting this process stops the workers.
 """
 
 from __future__ import annotations
@@ -14,12 +25,18 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import importlib
+import multiprocessing
+import os
+import shutil
+import signal
 import sys
+import threading
 import time
 import traceback
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from types import ModuleType
+from types import FrameType, ModuleType, TracebackType
+from typing import Any
 
 from altr.data import resolve_data_dir
 from paper_tables import DEFAULT_TABLES, TABLES
@@ -37,6 +54,9 @@ from paper_tables.common import (
 from paper_tables.run_cache import RunCache, RunRecord
 
 CURVES_DIR = "curves"
+WORKERS_DIR = ".workers"  # under --out: the workers' table outputs, removed at the end
+WORKER_LOG = "worker.log"
+LOG_TAIL_CHARS = 2000  # of a failed worker's output, in the report
 
 
 def run_curves(record: RunRecord, out_dir: Path) -> Path | None:
@@ -66,24 +86,31 @@ def parse_tables(spec: str) -> list[str]:
     return keys
 
 
-def parse_args(argv: Sequence[str] | None) -> tuple[TableOptions, list[str]]:
+def parse_args(argv: Sequence[str] | None) -> tuple[TableOptions, list[str], int]:
+    """The options, the table keys and the number of processes (--jobs)."""
     parser = argparse.ArgumentParser(prog="python -m altr.reproduce", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     add_common_arguments(parser)
     parser.add_argument("--tables", default=",".join(DEFAULT_TABLES),
                         help=f"comma-separated keys of paper_tables.TABLES ({', '.join(TABLES)}; "
                              "default: the paper's, %(default)s)")
+    parser.add_argument("--jobs", type=int, default=1, metavar="N",
+                        help="processes that train runs at once (each run uses one thread; this "
+                             "one and N-1 workers sharing the run cache; the tables are the same "
+                             "for any N; default: %(default)s)")
     args = parser.parse_args(argv)
     try:
         tables = parse_tables(args.tables)
     except ValueError as err:
         parser.error(str(err))
+    if args.jobs < 1:
+        parser.error(f"--jobs must be at least 1, got {args.jobs}")
     out = (args.out or RESULTS_DIR).resolve()
     options = TableOptions(data_dir=resolve_data_dir(args.data_dir), out=out,
                            cache_dir=(args.cache or out / "runs").resolve(), scale=args.scale,
                            seed=args.seed, device=resolve_device(args.device),
                            fresh=args.fresh, seeds=args.seeds)
-    return options, tables
+    return options, tables, args.jobs
 
 
 @dataclasses.dataclass
@@ -113,8 +140,124 @@ def reproduce(options: TableOptions, tables: Sequence[str], cache: RunCache,
     return outcomes
 
 
+@dataclasses.dataclass(frozen=True)
+class WorkerFailure:
+    """A --jobs worker that did not exit with status 0."""
+
+    index: int
+    exit_status: int | None  # negative: killed by that signal
+    output_tail: str
+
+    def describe(self) -> str:
+        status = (f"killed by signal {-self.exit_status}" if self.exit_status is not None and self.exit_status < 0
+                  else f"exit status {self.exit_status}")
+        return f"worker {self.index} failed ({status}); the end of its output:\n{self.output_tail}"
+
+
+def _output_tail(log: Path) -> str:
+    """The last LOG_TAIL_CHARS of a worker's output, each line as a terminal shows it (a
+    progress bar redraws its line with carriage returns)."""
+    try:
+        text = log.read_bytes().decode(errors="replace")  # not read_text: it turns \r into \n
+    except OSError as err:
+        return f"(no output: {err})"
+    lines = [line.rsplit("\r", 1)[-1] for line in text[-4 * LOG_TAIL_CHARS:].split("\n")]
+    return "\n".join(lines).strip("\n")[-LOG_TAIL_CHARS:]
+
+
+def _stop_with_parent(parent_pid: int) -> None:
+    """Have Linux send this process SIGTERM when its parent dies, even by SIGKILL, so that
+    no worker trains on for a reproduction that is gone; elsewhere only the parent's own
+    cleanup (Workers.__exit__) stops it."""
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+
+    pr_set_pdeathsig = 1  # <linux/prctl.h>
+    ctypes.CDLL(None, use_errno=True).prctl(pr_set_pdeathsig, signal.SIGTERM)
+    if os.getppid() != parent_pid:  # the parent died before the request took effect
+        sys.exit(128 + signal.SIGTERM)
+
+
+def _worker_main(options: TableOptions, tables: Sequence[str], make_cache: Callable[..., RunCache],
+                 fresh_since: float, log: Path, parent_pid: int) -> None:
+    """A --jobs worker process: the tables of the reproduction into its scratch `options.out`;
+    everything it prints (training progress, failed tables) goes to `log`."""
+    _stop_with_parent(parent_pid)
+    with log.open("w") as handle:
+        for stream in (1, 2):  # stdout, stderr
+            os.dup2(handle.fileno(), stream)
+    cache = make_cache(options.cache_dir, fresh=options.fresh, fresh_since=fresh_since)
+    failed = [o for o in reproduce(options, tables, cache, echo=False) if o.result is None]
+    for outcome in failed:
+        print(f"table {outcome.key} FAILED:\n{outcome.error}", file=sys.stderr, flush=True)
+    sys.exit(1 if failed else 0)
+
+
+def _terminated(signum: int, frame: FrameType | None) -> None:
+    raise SystemExit(128 + signum)  # unwinds through Workers.__exit__, which stops the workers
+
+
+class Workers:
+    """The `count` worker processes of --jobs: started on entering the block; leaving it, by
+    an exception or SIGTERM too, stops those still running and removes their scratch
+    directory. `wait()` joins them and returns the failures."""
+
+    def __init__(self, options: TableOptions, tables: Sequence[str], count: int,
+                 make_cache: Callable[..., RunCache], fresh_since: float):
+        self.scratch = options.out / WORKERS_DIR
+        self._options, self._tables, self._count = options, list(tables), count
+        self._make_cache, self._fresh_since = make_cache, fresh_since
+        self._processes: list[Any] = []
+        self._previous_sigterm: Any = None
+
+    def _log(self, index: int) -> Path:
+        return self.scratch / str(index) / WORKER_LOG
+
+    def __enter__(self) -> Workers:
+        if self._count == 0:
+            return self
+        if threading.current_thread() is threading.main_thread():  # only it may set handlers
+            self._previous_sigterm = signal.signal(signal.SIGTERM, _terminated)
+        # spawn, not fork: a fresh interpreter, not a copy of this one's torch and threads
+        context = multiprocessing.get_context("spawn")
+        for index in range(1, self._count + 1):
+            out = self._log(index).parent
+            out.mkdir(parents=True, exist_ok=True)
+            process = context.Process(
+                target=_worker_main, name=f"altr.reproduce worker {index}",
+                args=(dataclasses.replace(self._options, out=out), self._tables, self._make_cache,
+                      self._fresh_since, self._log(index), os.getpid()))
+            process.start()
+            self._processes.append(process)
+        return self
+
+    def wait(self) -> list[WorkerFailure]:
+        failures = []
+        for index, process in enumerate(self._processes, start=1):
+            process.join()
+            if process.exitcode != 0:
+                failures.append(WorkerFailure(index, process.exitcode, _output_tail(self._log(index))))
+        return failures
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        for process in self._processes:
+            if process.is_alive():
+                process.terminate()
+        for process in self._processes:
+            process.join(timeout=10)
+            if process.is_alive():
+                process.kill()
+                process.join()
+        if self._previous_sigterm is not None:
+            signal.signal(signal.SIGTERM, self._previous_sigterm)
+        shutil.rmtree(self.scratch, ignore_errors=True)
+
+
 def report_markdown(outcomes: Sequence[TableOutcome], options: TableOptions,
-                    cache: RunCache, total_s: float) -> str:
+                    cache: RunCache, total_s: float, jobs: int = 1,
+                    worker_failures: Sequence[WorkerFailure] = ()) -> str:
     env = environment(options)
     git = env["git"]
     lines = ["# altr: reproduced tables", "",
@@ -122,7 +265,12 @@ def report_markdown(outcomes: Sequence[TableOutcome], options: TableOptions,
              f"- device {env['device']}; torch {env['torch']} ({env['torch_threads']} threads);"
              f" numpy {env['numpy']}; python {env['python']}",
              f"- git {git['revision']}{' (uncommitted changes)' if git['dirty'] else ''}; "
-             f"written {env['written_at']}; total wall time {total_s:.0f} s", ""]
+             f"written {env['written_at']}; total wall time {total_s:.0f} s with --jobs {jobs}", ""]
+    if worker_failures:
+        lines += ["## Workers that failed", "", "They cost time only: this process trained or "
+                  "waited for every run of the tables below.", ""]
+        for failure in worker_failures:
+            lines += ["```", failure.describe(), "```", ""]
     checks = [(o.key, c) for o in outcomes if o.result for c in o.result.checks]
     if checks:
         lines += ["## Orderings at a glance", "", markdown_table(
@@ -162,18 +310,26 @@ def report_markdown(outcomes: Sequence[TableOutcome], options: TableOptions,
     return "\n".join(lines)
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    options, tables = parse_args(argv)
-    cache = RunCache(options.cache_dir, fresh=options.fresh)
+def main(argv: Sequence[str] | None = None, make_cache: Callable[..., RunCache] = RunCache) -> int:
+    """The command line. `make_cache(root, fresh=..., fresh_since=...)` makes the run cache of
+    this process and of each worker (tests inject a fake trainer through it; it is pickled
+    to the spawned workers)."""
+    options, tables, jobs = parse_args(argv)
+    session_start = time.time()  # with --fresh, runs recorded since then are this session's
+    cache = make_cache(options.cache_dir, fresh=options.fresh, fresh_since=session_start)
     start = time.perf_counter()
-    outcomes = reproduce(options, tables, cache)
+    with Workers(options, tables, jobs - 1, make_cache, session_start) as workers:
+        outcomes = reproduce(options, tables, cache)
+        worker_failures = workers.wait()
     total = time.perf_counter() - start
+    for failure in worker_failures:
+        print(failure.describe(), file=sys.stderr, flush=True)
     options.out.mkdir(parents=True, exist_ok=True)
     report = options.out / "REPORT.md"
-    atomic_write_text(report, report_markdown(outcomes, options, cache, total))
+    atomic_write_text(report, report_markdown(outcomes, options, cache, total, jobs, worker_failures))
     failed = [o.key for o in outcomes if o.result is None]
-    print(f"wrote {report} ({total:.0f} s)" + (f"; FAILED: {', '.join(failed)}" if failed
-                                               else ""))
+    print(f"wrote {report} ({total:.0f} s)" + (f"; FAILED: {', '.join(failed)}" if failed else "")
+          + (f"; {len(worker_failures)} of {jobs - 1} workers failed" if worker_failures else ""))
     return 1 if failed else 0
 
 

@@ -1,18 +1,23 @@
-"""Processes sharing a run cache: `RunCache.runs` splits independent runs between them (fake
-trainers, no training). The trainers here are module-level classes so that spawned processes
-can unpickle them."""
+"""Processes sharing a run cache: `RunCache.runs` splits independent runs between them, and
+`python -m altr.reproduce --jobs N` uses that to train N runs at once (fake trainers, no
+training). The trainers here are module-level classes so that spawned processes can unpickle
+them."""
 
 from __future__ import annotations
 
+import functools
 import multiprocessing
 import os
+import signal
 import subprocess
 import sys
 import time
 from pathlib import Path
 
-from test_tables import FakeConfig, FakeTrainer
+import pytest
+from test_tables import FakeConfig, FakeTrainer, fake_config
 
+from altr import reproduce
 from paper_tables.run_cache import RunCache, config_key
 
 TRAINED_BY = "trained_by"  # in each run directory: the pid of every process that trained it
@@ -74,6 +79,18 @@ def test_runs_returns_what_sequential_runs_return_and_reuses_finished_runs(tmp_p
     assert reused == [False, False, True, False, True] and results["batched"][1] == 4
 
 
+def test_fresh_retrains_runs_recorded_before_the_session_and_reuses_those_of_the_session(tmp_path):
+    (old, _), (new, _) = configs(tmp_path, 2)
+    trainer = FakeTrainer()
+    before = RunCache(tmp_path / "runs", train_fn=trainer).run(old, "old")
+    session_start = time.time() - 50  # the old record is dated 100 s ago, the new one now
+    os.utime(before.run_dir / "run.json", (session_start - 50, session_start - 50))
+    RunCache(tmp_path / "runs", train_fn=trainer, fresh=True, fresh_since=session_start).run(new, "other process")
+    cache = RunCache(tmp_path / "runs", train_fn=trainer, fresh=True, fresh_since=session_start)
+    assert [r.reused for r in cache.runs([(old, "old"), (new, "new")])] == [False, True]
+    assert len(trainer.calls) == 3
+
+
 def ask_for_runs(root: Path, meeting: Path, n: int) -> None:
     """One of the processes of the test below."""
     RunCache(root / "runs", train_fn=RendezvousTrainer(meeting)).runs(configs(root, n))
@@ -126,3 +143,107 @@ def test_a_run_whose_owner_died_unfinished_is_trained_by_the_second_pass(tmp_pat
     assert trainer.seeds == [1, 0], "the owned run is skipped first, then trained once its owner is gone"
     assert [r.key for r in records] == [owned, config_key(items[1][0], root)]
     assert not any(r.reused for r in records)
+
+
+# ------------------------------------------------------------------- altr.reproduce --jobs
+
+
+def reproduce_argv(tmp_path: Path, name: str, jobs: int) -> list[str]:
+    (tmp_path / "world" / "connectivity").mkdir(parents=True, exist_ok=True)
+    return ["--data-dir", str(tmp_path / "world"), "--scale", "smoke", "--tables", "1,3", "--device", "cpu",
+            "--out", str(tmp_path / name), "--cache", str(tmp_path / name / "runs"), "--jobs", str(jobs)]
+
+
+def test_jobs_2_splits_the_runs_and_writes_the_tables_of_jobs_1(tmp_path, capsys):
+    alone = functools.partial(RunCache, train_fn=FakeTrainer(), make_config=fake_config)
+    assert reproduce.main(reproduce_argv(tmp_path, "jobs1", 1), make_cache=alone) == 0
+    capsys.readouterr()
+    together = functools.partial(RunCache, train_fn=RendezvousTrainer(tmp_path / "meeting"), make_config=fake_config)
+    assert reproduce.main(reproduce_argv(tmp_path, "jobs2", 2), make_cache=together) == 0
+    for table in ("table1", "table3"):
+        csv1 = (tmp_path / "jobs1" / table / f"{table}.csv").read_text()
+        assert (tmp_path / "jobs2" / table / f"{table}.csv").read_text() == csv1
+    runs = tmp_path / "jobs2" / "runs"
+    trainers = [trained_by(d) for d in runs.iterdir() if d.is_dir()]
+    assert len(trainers) == 9 and all(len(pids) == 1 for pids in trainers), "each run trained once"
+    assert len({pids[0] for pids in trainers}) == 2, "the worker trained some of the runs"
+    report = (tmp_path / "jobs2" / "REPORT.md").read_text()
+    assert "with --jobs 2" in report and "Workers that failed" not in report
+    assert not (tmp_path / "jobs2" / reproduce.WORKERS_DIR).exists(), "the workers' scratch directory is removed"
+    out = capsys.readouterr().out
+    assert out.count("Table 1: negative-mining") == 1, "only the main process prints its tables"
+
+
+class CrashesInTheWorker:
+    """FakeTrainer in the main process, which waits until the worker has crashed; the worker
+    dies (exit status 3) in its first run, holding that run's lock."""
+
+    def __init__(self, marker: Path):
+        self.marker = marker
+
+    def __call__(self, cfg: FakeConfig):
+        if multiprocessing.parent_process() is not None:
+            print("the worker's trainer crashes on purpose", file=sys.stderr, flush=True)
+            self.marker.touch()
+            os._exit(3)
+        wait_for(self.marker.exists, "the worker to crash")
+        return FakeTrainer()(cfg)
+
+
+def test_a_failed_worker_is_reported_and_the_main_process_tables_are_kept(tmp_path, capsys):
+    make_cache = functools.partial(RunCache, train_fn=CrashesInTheWorker(tmp_path / "crashed"),
+                                   make_config=fake_config)
+    assert reproduce.main(reproduce_argv(tmp_path, "out", 2), make_cache=make_cache) == 0
+    for table, rows in (("table1", 7), ("table3", 3)):
+        assert len((tmp_path / "out" / table / f"{table}.csv").read_text().splitlines()) == 1 + rows
+    report = (tmp_path / "out" / "REPORT.md").read_text()
+    for text in (report, capsys.readouterr().err):
+        assert "worker 1 failed (exit status 3)" in text and "crashes on purpose" in text
+    assert "## Table 1: FAILED" not in report and "## Table 3: FAILED" not in report
+
+
+class StopsTheMainProcess:
+    """The worker's first run writes its pid and trains for a minute; the main process's first
+    run waits for that pid, then is interrupted (KeyboardInterrupt, or SIGTERM to itself)."""
+
+    def __init__(self, pid_file: Path, how: str):
+        self.pid_file, self.how = pid_file, how
+
+    def __call__(self, cfg: FakeConfig):
+        if multiprocessing.parent_process() is not None:
+            self.pid_file.write_text(str(os.getpid()))
+            time.sleep(60)
+        wait_for(self.pid_file.exists, "the worker to start training")
+        if self.how == "SIGTERM":
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(10)  # the handler interrupts this
+        raise KeyboardInterrupt
+
+
+@pytest.mark.parametrize("how", ["KeyboardInterrupt", "SIGTERM"])
+def test_interrupting_the_main_process_stops_its_workers(tmp_path, how):
+    pid_file = tmp_path / "worker.pid"
+    make_cache = functools.partial(RunCache, train_fn=StopsTheMainProcess(pid_file, how), make_config=fake_config)
+    handler = signal.getsignal(signal.SIGTERM)
+    with pytest.raises(KeyboardInterrupt if how == "KeyboardInterrupt" else SystemExit):
+        reproduce.main(reproduce_argv(tmp_path, "out", 2), make_cache=make_cache)
+    with pytest.raises(ProcessLookupError):  # stopped and reaped, not left training
+        os.kill(int(pid_file.read_text()), 0)
+    assert signal.getsignal(signal.SIGTERM) == handler
+    assert not (tmp_path / "out" / reproduce.WORKERS_DIR).exists()
+
+
+def test_jobs_must_be_positive(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        reproduce.main(reproduce_argv(tmp_path, "out", 0))
+    assert exit_info.value.code == 2 and "--jobs must be at least 1" in capsys.readouterr().err
+
+
+def test_a_failed_worker_is_described_by_its_exit_status_and_the_end_of_its_output(tmp_path):
+    log = tmp_path / "worker.log"
+    log.write_text("step 1\rstep 2\rstep 3\nTraceback: boom\n")
+    assert reproduce._output_tail(log) == "step 3\nTraceback: boom", "a progress bar shows its last state"
+    log.write_text("start\n" + "x" * 5000)
+    assert reproduce._output_tail(log) == "x" * reproduce.LOG_TAIL_CHARS
+    assert reproduce.WorkerFailure(2, -9, "boom").describe() == "worker 2 failed (killed by signal 9); the end of its output:\nboom"
+    assert reproduce.WorkerFailure(1, 3, "").describe().startswith("worker 1 failed (exit status 3)")
