@@ -34,6 +34,7 @@ import threading
 import time
 import traceback
 from collections.abc import Callable, Sequence
+from multiprocessing.process import BaseProcess
 from pathlib import Path
 from types import FrameType, ModuleType, TracebackType
 from typing import Any
@@ -208,8 +209,9 @@ class Workers:
         self.scratch = options.out / WORKERS_DIR
         self._options, self._tables, self._count = options, list(tables), count
         self._make_cache, self._fresh_since = make_cache, fresh_since
-        self._processes: list[Any] = []
+        self._processes: list[BaseProcess] = []
         self._previous_sigterm: Any = None
+        self._handling_sigterm = False
 
     def _log(self, index: int) -> Path:
         return self.scratch / str(index) / WORKER_LOG
@@ -219,17 +221,22 @@ class Workers:
             return self
         if threading.current_thread() is threading.main_thread():  # only it may set handlers
             self._previous_sigterm = signal.signal(signal.SIGTERM, _terminated)
+            self._handling_sigterm = True
         # spawn, not fork: a fresh interpreter, not a copy of this one's torch and threads
         context = multiprocessing.get_context("spawn")
-        for index in range(1, self._count + 1):
-            out = self._log(index).parent
-            out.mkdir(parents=True, exist_ok=True)
-            process = context.Process(
-                target=_worker_main, name=f"altr.reproduce worker {index}",
-                args=(dataclasses.replace(self._options, out=out), self._tables, self._make_cache,
-                      self._fresh_since, self._log(index), os.getpid()))
-            process.start()
-            self._processes.append(process)
+        try:
+            for index in range(1, self._count + 1):
+                out = self._log(index).parent
+                out.mkdir(parents=True, exist_ok=True)
+                process = context.Process(
+                    target=_worker_main, name=f"altr.reproduce worker {index}",
+                    args=(dataclasses.replace(self._options, out=out), self._tables, self._make_cache,
+                          self._fresh_since, self._log(index), os.getpid()))
+                process.start()
+                self._processes.append(process)
+        except BaseException:  # __exit__ is not called when __enter__ fails: stop those started
+            self.__exit__(None, None, None)
+            raise
         return self
 
     def wait(self) -> list[WorkerFailure]:
@@ -250,8 +257,10 @@ class Workers:
             if process.is_alive():
                 process.kill()
                 process.join()
-        if self._previous_sigterm is not None:
-            signal.signal(signal.SIGTERM, self._previous_sigterm)
+        if self._handling_sigterm:
+            previous = self._previous_sigterm  # None: a handler not set from Python
+            signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
+            self._handling_sigterm = False
         shutil.rmtree(self.scratch, ignore_errors=True)
 
 
