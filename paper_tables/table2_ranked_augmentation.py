@@ -30,7 +30,8 @@ from typing import Any
 import numpy as np
 
 from paper_tables.agent_runs import (
-    agent_runs,
+    AgentRow,
+    agent_row_runs,
     markdown_view,
     metric_cells,
     metric_columns,
@@ -151,17 +152,20 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
     sizes = subset_sizes(n_train, len(aug))
     steps = AGENT_STEPS[speaker_scale(options)]
     overrides = {"steps": steps} if steps is not None else {}
-    records: dict[str, list[RunRecord]] = {}
-    rows: list[dict[str, Any]] = []
+    wanted: dict[str, AgentRow] = {}
     for percent, n in sizes.items():
         for strategy, indices in subsets(order_cma, order_speaker, n, len(aug)).items():
             path = subset_file(cache, aug, indices.tolist())
-            runs = agent_runs(options, cache, "rcm", "none", None, f"rcm/aug-{strategy.replace(' ', '-')}-{percent}pct",
-                              train_data=(str(path),), **overrides)
-            records[f"{percent}/{strategy}"] = runs
-            rows.append({"size": f"{percent}%", "strategy": strategy, "pairs": n, "share of our set %": 100 * n / len(aug),
-                         **metric_cells(runs, TABLE2_AGENT_ON_RANKED_AUG.get((percent, strategy))),
-                         "n_seeds": len(runs)})
+            wanted[f"{percent}/{strategy}"] = AgentRow("rcm", "none", None,
+                                                       f"rcm/aug-{strategy.replace(' ', '-')}-{percent}pct",
+                                                       {"train_data": (str(path),), **overrides})
+    records = agent_row_runs(options, cache, wanted)  # asked at once: --jobs workers split them
+    rows: list[dict[str, Any]] = []
+    for name, runs in records.items():
+        percent, strategy = int(name.split("/")[0]), name.split("/")[1]
+        rows.append({"size": f"{percent}%", "strategy": strategy, "pairs": sizes[percent],
+                     "share of our set %": 100 * sizes[percent] / len(aug),
+                     **metric_cells(runs, TABLE2_AGENT_ON_RANKED_AUG.get((percent, strategy))), "n_seeds": len(runs)})
     checks, notes = [], []
     for percent in sizes:
         pair = (("top", "bottom"),)

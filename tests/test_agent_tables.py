@@ -100,14 +100,18 @@ class ShrunkRuns(RunCache):
     """The run cache with every agent and speaker run shrunk to a few steps and validation
     instructions."""
 
-    def run(self, cfg, label):
+    def runs(self, items):  # `run` is `runs` of one item
+        return super().runs([(self.shrunk(cfg), label) for cfg, label in items])
+
+    @staticmethod
+    def shrunk(cfg):
         if isinstance(cfg, AgentConfig):
             cfg = dataclasses.replace(cfg, steps=8, batch_size=4, log_every=4, checkpoint_every=8, bc_warmup_steps=4,
                                       val_max_instructions=10, progress=False)
         if isinstance(cfg, SpeakerConfig):
             cfg = dataclasses.replace(cfg, steps=6, batch_size=4, log_every=2, checkpoint_every=6, val_max_paths=6,
                                       max_decode_len=12, progress=False)
-        return super().run(cfg, label)
+        return cfg
 
 
 def tiny_pretraining(options, tasks, negatives):
