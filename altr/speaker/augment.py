@@ -103,6 +103,7 @@ def augment(run_dir: str | Path, data_dir: str | Path, out: str | Path, size: in
     `run_dir`, and save them to `out` (R2R JSON); returns a summary."""
     from altr.data import DataDir
     from altr.speaker.inference import generate, load_speaker, open_inputs
+    from altr.training import torch_threads
 
     if size < 1:
         raise ValueError(f"--size must be at least 1, got {size}")
@@ -118,7 +119,10 @@ def augment(run_dir: str | Path, data_dir: str | Path, out: str | Path, size: in
     scans = sorted({r.scan for r in train})
     paths = sample_paths(data.world, scans, taken_pairs(train), size, seed)
     inputs = open_inputs(data, cfg, vocab, scans)
-    generated = generate(model, inputs, paths, beam=beam, max_len=cfg.max_decode_len, decode_unk=cfg.decode_unk)
+    # The speaker's thread count (1): torch's default of one thread per core runs ~7x slower
+    # as soon as another process shares the cores.
+    with torch_threads(cfg.threads):
+        generated = generate(model, inputs, paths, beam=beam, max_len=cfg.max_decode_len, decode_unk=cfg.decode_unk)
     first = next_path_id(data)
     items = [{"distance": round(p.distance, 2), "scan": p.scan, "path_id": first + i, "path": p.path,
               "heading": p.heading, "instructions": [g.text], "speaker_logprob": g.log_prob,
