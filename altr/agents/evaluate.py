@@ -37,6 +37,7 @@ def evaluate_split(run_dir: str | Path, split: str, data_dir: str | Path, result
     which has no goals: the file is the leaderboard submission)."""
     from altr.data import DataDir, FeatureTable
     from altr.eval import evaluate_results_file
+    from altr.training import torch_threads
 
     model, cfg, vocab = load_agent(run_dir, device)
     data = DataDir(data_dir)
@@ -46,7 +47,7 @@ def evaluate_split(run_dir: str | Path, split: str, data_dir: str | Path, result
     table = FeatureTable(data.features(cfg.feature_source, cfg.feature_path or None), data.world,
                          sorted(data.scans(split)), cfg.prefetch_mb)
     agent_data = AgentData(data, vocab, table, PanoramicEnv(data.world, table, max_steps=cfg.max_steps))
-    with torch.no_grad():
+    with torch.no_grad(), torch_threads(cfg.threads):  # the run's count: shared cores oversubscribe
         trajectories = greedy_trajectories(model, agent_data, instructions, cfg, with_goals=split != "test")
     out = Path(results)
     write_results_file(out, trajectories)

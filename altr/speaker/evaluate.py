@@ -12,6 +12,7 @@ from altr.speaker.baseline import NearestTrainInstruction
 from altr.speaker.config import SPLITS
 from altr.speaker.inference import load_speaker, open_inputs
 from altr.speaker.trainer import baseline_bleu, split_bleu
+from altr.training import torch_threads
 
 
 def evaluate_split(run_dir: str | Path, split: str, data_dir: str | Path, *, beam: int = 1,
@@ -29,7 +30,8 @@ def evaluate_split(run_dir: str | Path, split: str, data_dir: str | Path, *, bea
     if not records:
         raise ValueError(f"{data.split_path(split)}: split {split!r} has no paths")
     inputs = open_inputs(data, cfg, vocab, sorted({r.scan for r in records}))
-    score, generated = split_bleu(model, inputs, records, cfg, beam=beam)
+    with torch_threads(cfg.threads):  # the run's count: shared cores oversubscribe
+        score, generated = split_bleu(model, inputs, records, cfg, beam=beam)
     baseline = NearestTrainInstruction(data.instructions("train"), inputs.geometry)
     return {"split": split, "paths": len(records), "beam": beam, "bleu4": score,
             "baseline_bleu4": baseline_bleu(baseline, records),
