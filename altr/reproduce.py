@@ -273,7 +273,10 @@ def stage_rows(cache: RunCache, outcomes: Sequence[TableOutcome], total_s: float
     """Runs and training wall time of each stage in this reproduction (runs found in the
     cache cost nothing now); the rest of the time (augmenting and scoring data, evaluating,
     plotting) is the tables' own."""
-    unique = {record.key: record for record in cache.used}.values()
+    first_use: dict[str, RunRecord] = {}
+    for record in cache.used:  # a run's first use says whether it was trained here
+        first_use.setdefault(record.key, record)
+    unique = first_use.values()
     rows, trained_s = [], 0.0
     for kind, name in STAGES:
         records = [r for r in unique if r.kind == kind]

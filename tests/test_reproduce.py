@@ -101,7 +101,7 @@ def test_report_embeds_the_figures_and_times_each_stage(options):
 
     trainer = FakeTrainer()
     cache = RunCache(options.cache_dir, train_fn=trainer, make_config=fake_config)
-    outcomes = reproduce.reproduce(options, ["1"], cache, echo=False)
+    outcomes = reproduce.reproduce(options, ["1", "3"], cache, echo=False)
     figure = options.out / "figure9" / "figure9.png"
     figure.parent.mkdir(parents=True)
     figure.write_bytes(b"png")
@@ -112,11 +112,12 @@ def test_report_embeds_the_figures_and_times_each_stage(options):
     assert "![fig9: figure9](figure9/figure9.png)" in report
     assert report.count("![") == 1, "only figures are embedded"
     stages = report.split("## Wall time per stage")[1].split("\n## ")[0]
+    assert len(cache.used) > len({r.key for r in cache.used}), "Table 3 reuses Table 1's all-negatives run"
     trained = sum(r.wall_s for r in {r.key: r for r in cache.used}.values())
-    assert f"| pre-training | 7 | 7 | 0 | {trained:.1f} |" in stages
+    assert f"| pre-training | 9 | 9 | 0 | {trained:.1f} |" in stages
     assert "| agents | 0 | 0 | 0 | 0 |" in stages
     assert f"| {1000.0 - trained:.1f} |" in stages, "the rest of the time is the tables' own"
     cached = RunCache(options.cache_dir, train_fn=trainer, make_config=fake_config)
-    again = reproduce.report_markdown(reproduce.reproduce(options, ["1"], cached, echo=False), options, cached,
+    again = reproduce.report_markdown(reproduce.reproduce(options, ["1", "3"], cached, echo=False), options, cached,
                                       total_s=5.0)
-    assert "| pre-training | 7 | 0 | 7 | 0 |" in again.split("## Wall time per stage")[1]
+    assert "| pre-training | 9 | 0 | 9 | 0 |" in again.split("## Wall time per stage")[1]

@@ -21,7 +21,7 @@ EXTRA_FILES = {"table2": ["table2_quality.csv"], "table4": ["altr_test_submissio
 @pytest.mark.slow
 def test_smoke_reproduction_writes_every_table_and_figure(smoke_data_dir, tmp_path):
     out = tmp_path / "results"
-    status = reproduce.main(["--data-dir", str(smoke_data_dir), "--scale", "smoke", "--out", str(out)])
+    status = reproduce.main(["--data-dir", str(smoke_data_dir), "--scale", "smoke", "--out", str(out), "--jobs", "2"])
     assert status == 0
     report = (out / "REPORT.md").read_text()
     assert "FAILED" not in report
