@@ -1,13 +1,24 @@
 """Regenerate the paper's tables and write results/REPORT.md.
 
-    python -m altr.reproduce [--data-dir DIR] [--scale default] [--tables 1,3,fig3,4,5,6,fig4] [--out DIR]
-                             [--jobs N]
+    python -m altr.reproduce [--data-dir DIR] [--scale default] [--tables 1,2,3,fig3,4,5,6,fig4] [--out DIR]
+                             [--jobs N] [--augmented FILE]
 
 Runs the table scripts registered in `paper_tables.TABLES` in-process, sharing one run cache
 (<out>/runs/ unless --cache), so a configuration two tables need is trained once. Each
 table writes <out>/<name>/<name>.csv, .md and environment.json; REPORT.md collects them with
-our numbers beside the paper's and the ordering checks. A table that fails is reported (with
+our numbers beside the paper's, the ordering checks marked holds / does not hold, the
+figures, the environment and the wall time per stage. A table that fails is reported (with
 its error) and the others still run; the exit status is then 1.
+
+Stages, in the order a table needs them: the data directory -> pre-training runs (Tables 1
+and 3, Figure 3; the CMA+NVS run is the warm start and the ranker) -> the speaker and the
+augmented data it writes, scored by CMA and by the speaker (paper_tables.augmented_data) ->
+agent runs (Tables 2, 4-6, Figure 4) -> tables -> REPORT.md. Every run is cached by the hash
+of its configuration and every derived file by what it was made from (an augmented set by its
+speaker, scores by the set's content and the scoring run, a subset by its content), so an
+interrupted reproduction resumes where it stopped (a run killed mid-way resumes from its last
+checkpoint), a changed configuration reruns only what depends on it, and every file is
+written atomically (no half-written table after a kill).
 
 --jobs N (default 1) starts N-1 worker processes beside this one. They run the same tables
 on the same run cache, into a scratch directory (<out>/.workers/, removed at the end), and
@@ -285,7 +296,8 @@ def stage_rows(cache: RunCache, outcomes: Sequence[TableOutcome], total_s: float
         rows.append({"stage": name, "runs": len(records), "trained by this process": len(fresh),
                      "reused (cache or a --jobs worker)": len(records) - len(fresh),
                      "train wall s here": sum(r.wall_s for r in fresh)})
-    rows.append({"stage": "tables (augmentation, scoring, evaluation, figures)", "runs": len(outcomes),
+    rows.append({"stage": "the rest (augmentation, scoring, evaluation, figures, waiting on --jobs workers)",
+                 "runs": len(outcomes),
                  "trained by this process": None, "reused (cache or a --jobs worker)": None,
                  "train wall s here": max(total_s - trained_s, 0.0)})
     return rows
