@@ -29,6 +29,8 @@ def shareable_summary(run: dict[str, Any]) -> dict[str, Any]:
     pretrained = str(run["config"].get("pretrained", ""))
     if pretrained:  # keep which cached run it warm-started from, not where that lived
         config["pretrained_run_key"] = Path(pretrained).name
+    if "train_data" in config:  # files (augmented data, Table 2's subsets) by name only
+        config["train_data"] = [Path(v).name if str(v).endswith(".json") else v for v in config["train_data"]]
     return {"key": run["key"], "val_metrics": run["val_metrics"], "wall_s": run["wall_s"], "git": run["git"],
             "summary": run.get("summary", {}), "config": config}
 

@@ -246,6 +246,11 @@ def test_exported_runs_keep_the_results_file_and_drop_machine_paths(agent_tables
         assert summary["config"]["pretrained_run_key"], "a warm-started run names the run it started from"
     copied = (tmp_path / "altr-seed0.results_val_unseen.json").read_bytes()
     assert copied == (cache.root / keys[0] / "results_val_unseen.json").read_bytes()
+    augmented = next(r for r in results["table4"].runs if r["label"].endswith("train+aug/seed0"))
+    assert export_runs.main(["--cache", str(cache.root), "--out", str(tmp_path), f"{augmented['key']}=aug"]) == 0
+    text = (tmp_path / "aug.json").read_text()
+    assert str(cache.root) not in text, "the augmented file is named, not located"
+    assert json.loads(text)["config"]["train_data"][0] == "train"
     with pytest.raises(SystemExit):
         export_runs.main(["--cache", str(cache.root), "--out", str(tmp_path), "0123456789abcdef=missing"])
 
