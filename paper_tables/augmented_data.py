@@ -153,9 +153,17 @@ def subset_file(cache: RunCache, aug: AugmentedSet, indices: Sequence[int]) -> P
     items = [_as_item(aug.records[i]) for i in indices]
     text = json.dumps(items)
     path = cache.root / SUBSETS_DIR / f"{hashlib.sha256(text.encode()).hexdigest()[:16]}.json"
-    if not path.is_file():
-        atomic_write_text(path, text)
+    with _locked(path.with_suffix(".lock")):  # --jobs workers write the same subsets at once
+        if not path.is_file():
+            atomic_write_text(path, text)
     return path
+
+
+def training_file(cache: RunCache, aug: AugmentedSet) -> Path:
+    """The augmented set as an agent's training file: ours as it is (its path names the
+    speaker run and size that made it), a user's file as a content-named copy in the cache,
+    so that replacing the file at the same path is a new run, not a stale one."""
+    return aug.path if aug.generated else subset_file(cache, aug, range(len(aug)))
 
 
 def _as_item(record) -> dict:

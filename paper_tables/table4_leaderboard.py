@@ -23,7 +23,7 @@ from paper_tables.agent_runs import (
     pretraining_run,
     scale_note,
 )
-from paper_tables.augmented_data import augmented_set
+from paper_tables.augmented_data import augmented_set, training_file
 from paper_tables.common import (
     TableOptions,
     TableResult,
@@ -77,7 +77,7 @@ def altr_with_augmented_data(options: TableOptions, cache: RunCache) -> RunRecor
     source = pretraining_run(options, cache, "CMA+NVS")
     aug = augmented_set(options, cache)
     return agent_runs(options, cache, "rcm", "both", source, "rcm/warm-CMA+NVS/train+aug",
-                      train_data=("train", str(aug.path)))[0]
+                      train_data=("train", str(training_file(cache, aug))))[0]
 
 
 def run(options: TableOptions, cache: RunCache) -> TableResult:

@@ -300,3 +300,15 @@ def test_table2_subsets_hold_the_highest_and_lowest_cma_scores(agent_tables, smo
     assert max(scores[chosen["bottom"]]) <= np.sort(scores)[n - 1]
     again = table2_ranked_augmentation.subsets(np.arange(len(aug)), np.arange(len(aug)), n, len(aug))
     assert (again["random"] == chosen["random"]).all(), "the random control is seeded"
+    from altr.data.records import load_split_file
+
+    results, _ = agent_tables
+    order = augmented_data.ranked_indices(scores)
+    for row in results["table2"].rows:  # the files the table's agents trained on
+        if row["strategy"] not in ("top", "bottom"):
+            continue
+        label = f"rcm/aug-{row['strategy']}-{row['size'].rstrip('%')}pct/seed0"
+        (path,) = next(r for r in cache.used if r.label == label).config["train_data"]
+        n = row["pairs"]
+        expected = order[:n] if row["strategy"] == "top" else order[len(aug) - n:]
+        assert {r.path_id for r in load_split_file(Path(path))} == {aug.records[i].path_id for i in expected}

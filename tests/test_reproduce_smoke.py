@@ -24,7 +24,7 @@ def test_smoke_reproduction_writes_every_table_and_figure(smoke_data_dir, tmp_pa
     status = reproduce.main(["--data-dir", str(smoke_data_dir), "--scale", "smoke", "--out", str(out), "--jobs", "2"])
     assert status == 0
     report = (out / "REPORT.md").read_text()
-    assert "FAILED" not in report
+    assert "FAILED" not in report and "Workers that failed" not in report
     names = [reproduce.table_module(key).NAME for key in DEFAULT_TABLES]
     assert len(names) == 8, "Tables 1-6 and Figures 3-4"
     for key, name in zip(DEFAULT_TABLES, names, strict=True):
