@@ -43,6 +43,7 @@ from paper_tables.augmented_data import (
     AugmentedSet,
     augmented_set,
     cma_scores,
+    file_digest,
     ranked_indices,
     speaker_scale,
     speaker_scores,
@@ -53,6 +54,7 @@ from paper_tables.common import (
     TableResult,
     check_ordering,
     markdown_table,
+    mean_and_spread,
     seed_verdicts,
     table_main,
     write_csv,
@@ -117,7 +119,8 @@ def quality_rows(options: TableOptions, cache: RunCache, aug: AugmentedSet, mode
     known = data.split("aug")
     if any(r.quality is None for r in known):
         return []
-    graded = AugmentedSet(data.split_path("aug"), known, aug_digest(data), aug.speaker, generated=False)
+    graded = AugmentedSet(data.split_path("aug"), known, file_digest(data.split_path("aug")), aug.speaker,
+                          generated=False)
     if len(known) < 2 * n:
         n = len(known) // 2
     quality = np.array([r.quality for r in known])
@@ -131,12 +134,6 @@ def quality_rows(options: TableOptions, cache: RunCache, aug: AugmentedSet, mode
                      "top_mean_quality": float(quality[order[:n]].mean()),
                      "bottom_mean_quality": float(quality[order[-n:]].mean()), "pairs": len(known)})
     return rows
-
-
-def aug_digest(data) -> str:
-    from paper_tables.augmented_data import file_digest
-
-    return file_digest(data.split_path("aug"))
 
 
 def run(options: TableOptions, cache: RunCache) -> TableResult:
@@ -170,7 +167,8 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
     for percent in sizes:
         pair = (("top", "bottom"),)
         paper = {s: TABLE2_AGENT_ON_RANKED_AUG[(percent, s)]["val_unseen"]["SPL"] for s in ("top", "bottom")}
-        ours = {s: mean_metric(records[f"{percent}/{s}"], "val_unseen", "SPL") for s in STRATEGIES}
+        ours = {s: mean_and_spread([r.metric("val_unseen", "SPL") for r in records[f"{percent}/{s}"]])[0]
+                for s in STRATEGIES}
         checks.append(check_ordering(f"CMA's top {percent}% beats its bottom {percent}% (SPL)", "val_unseen", pair,
                                      paper, ours))
         per_seed = per_seed_metric({s: records[f"{percent}/{s}"] for s in STRATEGIES}, "val_unseen", "SPL")
@@ -214,10 +212,6 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
 
 def indent(text: str) -> str:
     return "\n".join("  " + line for line in text.splitlines())
-
-
-def mean_metric(runs: Sequence[RunRecord], split: str, metric: str) -> float:
-    return float(np.mean([r.metric(split, metric) for r in runs]))
 
 
 def main(argv: Sequence[str] | None = None) -> TableResult:
