@@ -63,6 +63,7 @@ from paper_tables.common import (
     markdown_table,
     render_markdown,
     resolve_device,
+    scale_argument,
 )
 from paper_tables.run_cache import RunCache, RunRecord
 
@@ -120,7 +121,8 @@ def parse_args(argv: Sequence[str] | None) -> tuple[TableOptions, list[str], int
         parser.error(f"--jobs must be at least 1, got {args.jobs}")
     out = (args.out or RESULTS_DIR).resolve()
     options = TableOptions(data_dir=resolve_data_dir(args.data_dir), out=out,
-                           cache_dir=(args.cache or out / "runs").resolve(), scale=args.scale,
+                           cache_dir=(args.cache or out / "runs").resolve(),
+                           scale=scale_argument(args.scale, args.data_dir),
                            seed=args.seed, device=resolve_device(args.device),
                            fresh=args.fresh, seeds=args.seeds, augmented=augmented_argument(args.augmented))
     return options, tables, args.jobs

@@ -24,7 +24,8 @@ AGENT_NAMES = {"sf": "Speaker-Follower", "rcm": "RCM"}
 PAPER_AGENT_KEYS = {"sf": "speaker_follower", "rcm": "rcm"}
 METRICS = ("PL", "NE", "SR", "SPL")
 # altr.pretrain scale -> altr.agents scale of the agents trained on its encoders.
-AGENT_SCALE = {"smoke": "smoke", "default": "default", "real_quick": "real", "real": "real", "paper": "paper"}
+AGENT_SCALE = {"smoke": "smoke", "default": "default", "real_quick": "real_quick", "real": "real",
+               "paper": "paper"}
 
 
 def agent_scale(options: TableOptions) -> str:

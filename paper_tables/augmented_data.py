@@ -12,8 +12,10 @@ Everything is cached beside the speaker run, by what it was computed from:
 
 Sizes per scale (AUGMENT_SIZE): Fried et al. made about 178 k paths; R2R's 61 train houses
 hold only 169,366 that qualify once both directions of every train path are excluded, so the
-real and paper scales make 160 k (a few minutes on one CPU core). The embedded scales make
-what their smaller train sets need for Table 2's subsets.
+real and paper scales make 160 k (a few minutes on one CPU core). real_quick, the scale of
+the 2.5-hour real-data reproduction, makes 40 k: generating and scoring it takes a quarter of
+the time, and Table 2's 1,780 / 3,560 pairs are then its top and bottom 4.5% / 8.9%. The
+embedded scales make what their smaller train sets need for Table 2's subsets.
 """
 
 from __future__ import annotations
@@ -31,9 +33,10 @@ from paper_tables.common import TableOptions, atomic_write_text
 from paper_tables.run_cache import RunCache, RunRecord, _locked
 
 # altr.pretrain scale -> altr.speaker scale, as agent_runs.AGENT_SCALE maps the agents.
-SPEAKER_SCALE = {"smoke": "smoke", "default": "default", "real_quick": "real", "real": "real", "paper": "paper"}
+SPEAKER_SCALE = {"smoke": "smoke", "default": "default", "real_quick": "real_quick", "real": "real",
+                 "paper": "paper"}
 # Paths the augmentation stage samples and the speaker describes, per speaker scale.
-AUGMENT_SIZE = {"smoke": 300, "default": 6000, "real": 160_000, "paper": 160_000}
+AUGMENT_SIZE = {"smoke": 300, "default": 6000, "real_quick": 40_000, "real": 160_000, "paper": 160_000}
 AUGMENT_SEED = 0
 SCORES_DIR, SUBSETS_DIR = "augmented-scores", "augmented-subsets"
 

@@ -19,7 +19,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from altr.data.locate import DATA_DIR_HELP, data_dir_argument, data_dir_label, resolve_data_dir
+from altr.data.locate import (
+    DATA_DIR_HELP,
+    EMBEDDED_PREFIX,
+    data_dir_argument,
+    data_dir_label,
+    resolve_data_dir,
+)
 from altr.paths import REPO_ROOT
 from altr.training import resolve_device as resolve_device  # noqa: F401
 from altr.training.provenance import environment as run_environment
@@ -28,6 +34,8 @@ from altr.training.provenance import git_revision as git_revision  # noqa: F401 
 RESULTS_DIR = REPO_ROOT / "results"
 SPLITS = ("val_seen", "val_unseen")
 DEFAULT_DATA_DIR = "embedded:default"
+# --scale when none is given on data that is not a generated world (the real R2R data).
+REAL_DATA_SCALE = "real_quick"
 
 
 @dataclass(frozen=True)
@@ -54,7 +62,9 @@ def add_common_arguments(parser: argparse.ArgumentParser) -> None:
 
     parser.add_argument("--data-dir", type=data_dir_argument, default=DEFAULT_DATA_DIR,
                         help=f"{DATA_DIR_HELP} (default: %(default)s)")
-    parser.add_argument("--scale", default="default", choices=tuple(PRESETS))
+    parser.add_argument("--scale", default=None, choices=tuple(PRESETS),
+                        help="budget of every stage (default: 'default' on a generated world, "
+                             f"'{REAL_DATA_SCALE}' on other data: the whole paper in 2.5 hours on 2 cores)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--seeds", type=parse_seeds, default=(),
                         help="comma-separated seeds: Tables 1 and 3 pre-train every row once per seed, "
@@ -82,13 +92,21 @@ def parse_table_options(argv: Sequence[str] | None, table: str, module: str,
         data_dir=resolve_data_dir(args.data_dir),
         out=(args.out or RESULTS_DIR / table).resolve(),
         cache_dir=(args.cache or RESULTS_DIR / "runs").resolve(),
-        scale=args.scale,
+        scale=scale_argument(args.scale, args.data_dir),
         seed=args.seed,
         device=resolve_device(args.device),
         fresh=args.fresh,
         seeds=args.seeds,
         augmented=augmented_argument(args.augmented),
     )
+
+
+def scale_argument(scale: str | None, data_dir: str) -> str:
+    """--scale, else the default of the data named by --data-dir: "default" for a generated
+    world (`embedded:<size>`), REAL_DATA_SCALE for any other data."""
+    if scale is not None:
+        return scale
+    return "default" if str(data_dir).startswith(EMBEDDED_PREFIX) else REAL_DATA_SCALE
 
 
 def augmented_argument(path: Path | None) -> Path | None:

@@ -33,6 +33,7 @@ from paper_tables.common import (
     add_common_arguments,
     resolve_data_dir,
     resolve_device,
+    scale_argument,
     write_csv,
     write_table,
 )
@@ -247,7 +248,7 @@ def main(argv: Sequence[str] | None = None) -> TableResult:
     options = TableOptions(data_dir=resolve_data_dir(args.data_dir),
                            out=(args.out or RESULTS_DIR / NAME).resolve(),
                            cache_dir=(args.cache or RESULTS_DIR / "runs").resolve(),
-                           scale=args.scale, seed=args.seed,
+                           scale=scale_argument(args.scale, args.data_dir), seed=args.seed,
                            device=resolve_device(args.device), fresh=args.fresh)
     given = None if args.all_run is None else {"all": args.all_run, "ps": args.ps_run}
     result = run(options, RunCache(options.cache_dir, fresh=options.fresh), split=args.split,

@@ -68,6 +68,17 @@ def test_command_line_rejects_unknown_tables_and_missing_data_dirs(tmp_path, cap
     assert exit_info.value.code == 2 and "no connectivity/ directory" in err and "accepted forms" in err
 
 
+def test_scale_defaults_to_the_2_5_hour_real_scale_on_data_that_is_not_generated(tmp_path):
+    from paper_tables.common import REAL_DATA_SCALE, scale_argument
+
+    (tmp_path / "connectivity").mkdir()  # a data directory as parse_args checks it
+    options, _, _ = reproduce.parse_args(["--data-dir", str(tmp_path), "--out", str(tmp_path / "out")])
+    assert options.scale == REAL_DATA_SCALE == "real_quick"
+    assert scale_argument(None, "real") == "real_quick"
+    assert scale_argument(None, "embedded:default") == scale_argument(None, "embedded:smoke") == "default"
+    assert scale_argument("smoke", "real") == "smoke"  # an explicit --scale wins
+
+
 def test_report_plots_and_links_the_curves_of_runs_that_logged_scalars(options):
     import matplotlib.image
 

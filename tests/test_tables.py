@@ -363,3 +363,24 @@ def test_table_files_are_replaced_whole_or_not_at_all(tmp_path, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         common.write_csv(target, ["a"], [{"a": float(i)} for i in range(1000)])
     assert target.read_text() == before
+
+
+def test_every_pretraining_scale_has_an_agent_speaker_and_augmentation_budget():
+    # A scale missing from one stage's map would fail only after its pre-training runs.
+    from altr.agents.config import PRESETS as AGENT_PRESETS
+    from altr.pretrain import PRESETS as PRETRAIN_PRESETS
+    from altr.speaker.config import PRESETS as SPEAKER_PRESETS
+    from paper_tables import augmented_data
+    from paper_tables import table2_ranked_augmentation as table2
+    from paper_tables.agent_runs import AGENT_SCALE
+
+    for scale in PRETRAIN_PRESETS:
+        assert AGENT_SCALE[scale] in AGENT_PRESETS
+        speaker_scale = augmented_data.SPEAKER_SCALE[scale]
+        assert speaker_scale in SPEAKER_PRESETS
+        assert augmented_data.AUGMENT_SIZE[speaker_scale] > 0
+        assert speaker_scale in table2.AGENT_STEPS
+    # The 2.5-hour real scale is a real-data scale of its own, shorter than "real" at every stage.
+    assert AGENT_PRESETS["real_quick"]["steps"] < AGENT_PRESETS["real"]["steps"]
+    assert SPEAKER_PRESETS["real_quick"]["steps"] < SPEAKER_PRESETS["real"]["steps"]
+    assert augmented_data.AUGMENT_SIZE["real_quick"] < augmented_data.AUGMENT_SIZE["real"]

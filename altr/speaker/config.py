@@ -196,6 +196,11 @@ PRESETS: dict[str, dict[str, Any]] = {
     "real": dict(hidden=256, attn_dim=64, lr=1e-3, weight_decay=0.0, dropout=0.3, batch_size=50, steps=2000,
                  checkpoint_every=500, log_every=50, feature_source="grounded", feature_norm="global",
                  view_dropout=0.3),
+    # The real recipe for 800 steps (about 3 epochs, some 5 minutes), the speaker of the
+    # 2.5-hour real-data reproduction (`--scale real_quick`).
+    "real_quick": dict(hidden=256, attn_dim=64, lr=1e-3, weight_decay=0.0, dropout=0.3, batch_size=50, steps=800,
+                       checkpoint_every=400, log_every=50, feature_source="grounded", feature_norm="global",
+                       view_dropout=0.3),
     # The released code's sizes and optimiser (see the module docstring); grounded objects, as
     # every real-data preset of this package, since there are no images.
     "paper": dict(batch_size=100, steps=20_000, lr=1e-4, weight_decay=5e-4, dropout=0.5, hidden=512,
