@@ -190,15 +190,15 @@ PRESETS: dict[str, dict[str, Any]] = {
                  attn_dim=64, proj_dim=64, batch_size=32, steps=5000, checkpoint_every=500, log_every=50,
                  eval_every=1000, feature_source="grounded", feature_norm="global", view_dropout=0.3,
                  bc_warmup_steps=500, bc_k_decay=0.9995, lr=1e-3, lr_pretrained=1e-4),
-    # The same recipe for 1,500 steps (about 3 epochs), so that every table of the paper fits
-    # one `altr.reproduce --data-dir real --scale real_quick --jobs 2` within 2.5 hours on this
-    # 2-core machine (22 agent runs beside 9 pre-training runs and the speaker). A quarter of
-    # BC-only warm-up, as the real preset's 500 of 5,000 steps is a tenth; K still decays
-    # slowly enough that behaviour cloning never stops.
+    # The same recipe for 1,000 steps (about 2 epochs), so that every table of the paper fits
+    # one `altr.reproduce --data-dir real --jobs 2` (scale real_quick) within 2.5 hours on this
+    # 2-core machine: 20 agent runs beside 9 pre-training runs and the speaker. BC-only warm-up
+    # for a fifth of the run (the real preset's 500 of 5,000 is a tenth: a short run needs the
+    # imitation signal longer); K decays slowly enough that behaviour cloning never stops.
     "real_quick": dict(_SMALL, text_hidden=64, text_layers=2, text_out=128, visual_hidden=128, visual_layers=2,
-                       attn_dim=64, proj_dim=64, batch_size=32, steps=1500, checkpoint_every=500, log_every=50,
-                       eval_every=750, feature_source="grounded", feature_norm="global", view_dropout=0.3,
-                       bc_warmup_steps=300, bc_k_decay=0.9995, lr=1e-3, lr_pretrained=1e-4),
+                       attn_dim=64, proj_dim=64, batch_size=32, steps=1000, checkpoint_every=500, log_every=50,
+                       eval_every=500, feature_source="grounded", feature_norm="global", view_dropout=0.3,
+                       bc_warmup_steps=200, bc_k_decay=0.9995, lr=1e-3, lr_pretrained=1e-4),
     # The paper's sizes and optimisers (Sec. 6.1); batch size and step count are ours.
     "paper": dict(batch_size=64, steps=1_000_000, lr=1e-4, lr_pretrained=1e-5, lr_decay=0.5,
                   lr_decay_every=200_000, checkpoint_every=5000, log_every=100, feature_source="grounded",
