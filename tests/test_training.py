@@ -126,7 +126,7 @@ def test_changed_config_is_refused_and_non_semantic_keys_may_change(tmp_path):
 def test_environment_file_records_versions_and_no_machine_paths(tmp_path):
     run(tmp_path)
     env = json.loads((tmp_path / "environment.json").read_text())
-    for key in ("python", "torch", "numpy", "altr", "device", "torch_threads", "git", "seed", "ranks"):
+    for key in ("python", "torch", "numpy", "altr", "device", "torch_threads", "git", "seed", "ranks", "cpu", "cpu_count"):
         assert key in env, key
     assert set(env["git"]) == {"revision", "dirty"} and env["git"]["dirty"] in (True, False, None)
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 import functools
 import importlib.metadata
 import json
+import os
 import platform
 import subprocess
 import time
@@ -58,6 +59,17 @@ def device_name(device: str) -> str:
     return device
 
 
+def cpu_model() -> str:
+    """The CPU model named by /proc/cpuinfo (Linux), else platform.processor(), else "unknown"."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
 def environment(device: str) -> dict[str, Any]:
     """Versions, device, torch threads and git revision of this process. No machine paths:
     the file is meant to be committed beside results."""
@@ -71,6 +83,10 @@ def environment(device: str) -> dict[str, Any]:
     return {
         "python": platform.python_version(),
         "platform": platform.platform(),
+        # Bit-exact results are promised on one machine; another CPU model may pick other
+        # floating-point kernels, so the model is recorded beside every result.
+        "cpu": cpu_model(),
+        "cpu_count": os.cpu_count(),
         "torch": torch.__version__,
         "numpy": numpy.__version__,
         "altr": altr_version,
