@@ -159,8 +159,12 @@ def baseline_and_altr(options: TableOptions, cache: RunCache) -> tuple[TableOpti
     """RCM without pre-training and ALTR (RCM warm-started from CMA+NVS), one run each at
     the first agent seed (the leaderboard and Figure 4 show single runs), and the options
     they were made with (for the notes)."""
-    source = pretraining_run(options, cache, "CMA+NVS")
     single = dataclasses.replace(options, seeds=())
-    runs = agent_row_runs(single, cache, {"baseline": AgentRow("rcm", "none", None, "rcm/warm-none"),
-                                          "altr": AgentRow("rcm", "both", source, "rcm/warm-CMA+NVS")})
+    runs = agent_row_runs(single, cache, baseline_and_altr_rows(pretraining_run(options, cache, "CMA+NVS")))
     return single, runs["baseline"][0], runs["altr"][0]
+
+
+def baseline_and_altr_rows(cma_nvs: RunRecord) -> dict[str, AgentRow]:
+    """The rows of `baseline_and_altr`, for a table that asks for more runs beside them."""
+    return {"baseline": AgentRow("rcm", "none", None, "rcm/warm-none"),
+            "altr": AgentRow("rcm", "both", cma_nvs, "rcm/warm-CMA+NVS")}

@@ -11,15 +11,17 @@ computed here. The submission file (official results format) is what the leaderb
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Sequence
 from typing import Any
 
 from paper_tables.agent_runs import (
     METRICS,
-    agent_runs,
+    AgentRow,
+    agent_row_runs,
     agent_scale,
-    baseline_and_altr,
+    baseline_and_altr_rows,
     pretraining_run,
     scale_note,
 )
@@ -71,19 +73,24 @@ def write_submission(record: RunRecord, options: TableOptions) -> Any:
     return path
 
 
-def altr_with_augmented_data(options: TableOptions, cache: RunCache) -> RunRecord:
-    """ALTR as the paper trains it: RCM warm-started from CMA+NVS, trained on R2R train plus
-    the augmented set (ours, or --augmented), one run at the first agent seed."""
+def leaderboard_runs(options: TableOptions, cache: RunCache) -> tuple[TableOptions, dict[str, RunRecord]]:
+    """RCM without pre-training, ALTR on R2R train and ALTR as the paper trains it (RCM
+    warm-started from CMA+NVS, on R2R train plus the augmented set, ours or --augmented), one
+    run each at the first agent seed, asked of the cache together so that `--jobs` processes
+    train them side by side; and the options they were made with."""
     source = pretraining_run(options, cache, "CMA+NVS")
     aug = augmented_set(options, cache)
-    return agent_runs(options, cache, "rcm", "both", source, "rcm/warm-CMA+NVS/train+aug",
-                      train_data=("train", str(training_file(cache, aug))))[0]
+    single = dataclasses.replace(options, seeds=())
+    rows = {**baseline_and_altr_rows(source),
+            "altr_aug": AgentRow("rcm", "both", source, "rcm/warm-CMA+NVS/train+aug",
+                                 {"train_data": ("train", str(training_file(cache, aug)))})}
+    return single, {name: runs[0] for name, runs in agent_row_runs(single, cache, rows).items()}
 
 
 def run(options: TableOptions, cache: RunCache) -> TableResult:
     start = time.perf_counter()
-    first, baseline, altr = baseline_and_altr(options, cache)
-    altr_aug = altr_with_augmented_data(first, cache)
+    first, runs = leaderboard_runs(options, cache)
+    baseline, altr, altr_aug = runs["baseline"], runs["altr"], runs["altr_aug"]
     rows: list[dict[str, Any]] = [{"agent": name, "source": "paper", "split": "test", **values}
                                   for name, values in TABLE4_TEST.items()]
     rows.append(random_agent_row(options))

@@ -100,7 +100,10 @@ class ShrunkRuns(RunCache):
     """The run cache with every agent and speaker run shrunk to a few steps and validation
     instructions."""
 
+    batches: list[list[str]]  # the labels of each request, in order
+
     def runs(self, items):  # `run` is `runs` of one item
+        self.batches = [*getattr(self, "batches", []), [label for _, label in items]]
         return super().runs([(self.shrunk(cfg), label) for cfg, label in items])
 
     @staticmethod
@@ -181,6 +184,8 @@ def test_table4_lists_the_leaderboard_beside_ours_and_writes_a_test_submission(a
     assert all(r["split"] == "val_unseen" for r in ours)
     runs = {r["label"]: r for r in table.runs}
     assert set(runs) == {"rcm/warm-none/seed0", "rcm/warm-CMA+NVS/seed0", "rcm/warm-CMA+NVS/train+aug/seed0"}
+    # Asked of the cache in one request, so that --jobs processes train them side by side.
+    assert any(set(runs) <= set(batch) for batch in cache.batches)
     augmented = [r for r in cache.used if r.label == "rcm/warm-CMA+NVS/train+aug/seed0"][0]
     train_data = augmented.config["train_data"]
     assert train_data[0] == "train" and Path(train_data[1]).is_file() and len(train_data) == 2
