@@ -11,9 +11,10 @@ figures, the environment and the wall time per stage. A table that fails is repo
 its error) and the others still run; the exit status is then 1.
 
 Stages, in the order a table needs them: the data directory -> pre-training runs (Tables 1
-and 3, Figure 3; the CMA+NVS run is the warm start and the ranker) -> the speaker and the
-augmented data it writes, scored by CMA and by the speaker (paper_tables.augmented_data) ->
-agent runs (Tables 2, 4-6, Figure 4) -> tables -> REPORT.md. Every run is cached by the hash
+and 3, Figure 3; the CMA+NVS run is the warm start and the ranker) and the speaker, asked of
+the cache together before any table (each table module's `independent_runs`) -> the
+augmented data the speaker writes, scored by CMA and by the speaker
+(paper_tables.augmented_data) -> agent runs (Tables 2, 4-6, Figure 4) -> tables -> REPORT.md. Every run is cached by the hash
 of its configuration and every derived file by what it was made from (an augmented set by its
 speaker, scores by the set's content and the scoring run, a subset by its content), so an
 interrupted reproduction resumes where it stopped (a run killed mid-way resumes from its last
@@ -65,7 +66,7 @@ from paper_tables.common import (
     resolve_device,
     scale_argument,
 )
-from paper_tables.run_cache import RunCache, RunRecord
+from paper_tables.run_cache import RunCache, RunRecord, config_key
 
 CURVES_DIR = "curves"
 WORKERS_DIR = ".workers"  # under --out: the workers' table outputs, removed at the end
@@ -136,8 +137,34 @@ class TableOutcome:
     wall_s: float
 
 
+def independent_runs(options: TableOptions, tables: Sequence[str], cache: RunCache) -> list[tuple[Any, str]]:
+    """The runs of `tables` that depend on no other run (their pre-training runs and the
+    speaker), from each table module's `independent_runs`, each key once, the speaker first
+    (the longest of them: trained first, it does not leave one process alone at the end)."""
+    from altr.speaker.config import SpeakerConfig
+
+    items, keys = [], set()
+    for key in tables:
+        module = table_module(key)
+        if hasattr(module, "independent_runs"):
+            for cfg, label in module.independent_runs(options, cache):
+                run_key = config_key(cfg, cache.root)
+                if run_key not in keys:
+                    keys.add(run_key)
+                    items.append((cfg, label))
+    return sorted(items, key=lambda item: not isinstance(item[0], SpeakerConfig))
+
+
 def reproduce(options: TableOptions, tables: Sequence[str], cache: RunCache,
               echo: bool = True) -> list[TableOutcome]:
+    """Run `tables` in order, after asking the cache for all their independent runs at once
+    (so that --jobs processes split them all, instead of each table's few)."""
+    try:
+        cache.runs(independent_runs(options, tables, cache))
+    except Exception:  # the table that needs the failed run reports it, with the others' numbers
+        if echo:
+            print(f"training the independent runs failed; the tables retry them:\n{traceback.format_exc()}",
+                  flush=True)
     outcomes = []
     for key in tables:
         start = time.perf_counter()

@@ -37,9 +37,20 @@ def agent_scale(options: TableOptions) -> str:
 def pretraining_run(options: TableOptions, cache: RunCache, name: str) -> RunRecord:
     """The pre-training run of one warm-start source ("CMA", "NVS" or "CMA+NVS"), all three
     negative kinds, at `options.seed`: the same run as Table 3's row of that name."""
+    return cache.run(*pretraining_request(options, cache, name))
+
+
+def pretraining_request(options: TableOptions, cache: RunCache, name: str) -> tuple[Any, str]:
+    """(config, label) of `pretraining_run`, for asking the cache for several runs at once."""
     tasks = PRETRAININGS[name]
-    return cache.pretrain(dataclasses.replace(options, seeds=()), tasks, ALL_NEGATIVES,
-                          label=f"{'+'.join(tasks)}/PS+PR+RW/seed{options.seed}")
+    return (cache.row_config(dataclasses.replace(options, seeds=()), tasks, ALL_NEGATIVES),
+            f"{'+'.join(tasks)}/PS+PR+RW/seed{options.seed}")
+
+
+def warm_start_requests(options: TableOptions, cache: RunCache) -> list[tuple[Any, str]]:
+    """The pre-training runs that the agent tables warm-start from (`independent_runs` of a
+    table, see altr.reproduce)."""
+    return [pretraining_request(options, cache, name) for name in PRETRAININGS]
 
 
 def agent_config(options: TableOptions, agent: str, warm_start: str, pretrained: RunRecord | None, seed: int,

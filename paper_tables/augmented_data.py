@@ -26,6 +26,7 @@ import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -49,12 +50,17 @@ def speaker_scale(options: TableOptions) -> str:
 
 def speaker_run(options: TableOptions, cache: RunCache) -> RunRecord:
     """The speaker of the table options' scale, trained on R2R train at `options.seed`."""
+    return cache.run(*speaker_request(options))
+
+
+def speaker_request(options: TableOptions) -> tuple[Any, str]:
+    """(config, label) of `speaker_run`, for asking the cache for several runs at once."""
     from altr.speaker.config import SpeakerConfig
 
     cfg = SpeakerConfig.preset(speaker_scale(options), data_dir=str(options.data_dir),
                                out_dir=str(options.cache_dir / "pending"), seed=options.seed,
                                device=options.device)
-    return cache.run(cfg, f"speaker/seed{options.seed}")
+    return cfg, f"speaker/seed{options.seed}"
 
 
 @dataclass(frozen=True)

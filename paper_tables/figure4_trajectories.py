@@ -22,7 +22,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from paper_tables.agent_runs import baseline_and_altr, scale_note
+from paper_tables.agent_runs import baseline_and_altr, pretraining_request, scale_note
 from paper_tables.common import (
     OrderingCheck,
     TableOptions,
@@ -143,6 +143,11 @@ def plot(world: Any, episodes: Sequence[dict[str, Any]], path: Path) -> Path:
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
     return path
+
+
+def independent_runs(options: TableOptions, cache: RunCache) -> list[tuple[Any, str]]:
+    """The runs this table needs that depend on no other run (see altr.reproduce)."""
+    return [pretraining_request(options, cache, "CMA+NVS")]
 
 
 def run(options: TableOptions, cache: RunCache, n_examples: int = DEFAULT_EXAMPLES) -> TableResult:

@@ -8,6 +8,7 @@ The paper prints one AUC column (validation unseen); we report validation seen a
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Sequence
 from typing import Any
@@ -84,15 +85,22 @@ def build_rows(records: dict[tuple[str, ...], list[Any]]) -> tuple[list[dict], d
     return rows, ours
 
 
-def run(options: TableOptions, cache: RunCache) -> TableResult:
-    import dataclasses
+def row_requests(options: TableOptions, cache: RunCache) -> dict[tuple[str, ...], list[tuple[Any, str]]]:
+    """{negatives: [(config, label) per seed]}: the CMA run of every row."""
+    return {negatives: [(cache.row_config(dataclasses.replace(options, seed=seed), ("cma",), negatives),
+                         f"cma/{row_name(negatives)}/seed{seed}") for seed in options.all_seeds()]
+            for negatives in TABLE1_ROWS}
 
+
+def independent_runs(options: TableOptions, cache: RunCache) -> list[tuple[Any, str]]:
+    """The runs this table needs that depend on no other run (see altr.reproduce)."""
+    return [item for items in row_requests(options, cache).values() for item in items]
+
+
+def run(options: TableOptions, cache: RunCache) -> TableResult:
     start = time.perf_counter()
     seeds = options.all_seeds()
-    records = cache.runs_per_row({negatives: [(cache.row_config(dataclasses.replace(options, seed=seed), ("cma",),
-                                                                negatives), f"cma/{row_name(negatives)}/seed{seed}")
-                                              for seed in seeds]
-                                  for negatives in TABLE1_ROWS})
+    records = cache.runs_per_row(row_requests(options, cache))
     rows, ours = build_rows(records)
     per_seed = per_seed_auc(records, row_name)
     verdicts = [f"\"{claim}\" holds on val unseen in {seed_verdicts(pairs, [v['val_unseen'] for v in per_seed])}"

@@ -36,6 +36,7 @@ from paper_tables.agent_runs import (
     metric_cells,
     metric_columns,
     per_seed_metric,
+    pretraining_request,
     pretraining_run,
     scale_note,
 )
@@ -45,6 +46,7 @@ from paper_tables.augmented_data import (
     cma_scores,
     file_digest,
     ranked_indices,
+    speaker_request,
     speaker_scale,
     speaker_scores,
     subset_file,
@@ -135,6 +137,11 @@ def quality_rows(options: TableOptions, cache: RunCache, aug: AugmentedSet, mode
                      "top_mean_quality": float(quality[order[:n]].mean()),
                      "bottom_mean_quality": float(quality[order[-n:]].mean()), "pairs": len(known)})
     return rows
+
+
+def independent_runs(options: TableOptions, cache: RunCache) -> list[tuple[Any, str]]:
+    """The runs this table needs that depend on no other run (see altr.reproduce)."""
+    return [speaker_request(options), pretraining_request(options, cache, "CMA+NVS")]
 
 
 def run(options: TableOptions, cache: RunCache) -> TableResult:

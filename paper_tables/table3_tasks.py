@@ -6,6 +6,7 @@ all three negative kinds in training.
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 import time
 from collections.abc import Sequence
@@ -87,14 +88,21 @@ def build_rows(records: dict[tuple[str, ...], list[Any]]) -> tuple[list[dict], d
     return rows, ours
 
 
-def run(options: TableOptions, cache: RunCache) -> TableResult:
-    import dataclasses
+def row_requests(options: TableOptions, cache: RunCache) -> dict[tuple[str, ...], list[tuple[Any, str]]]:
+    """{tasks: [(config, label) per seed]}: the all-negatives run of every row."""
+    return {tasks: [(cache.row_config(dataclasses.replace(options, seed=seed), tasks, ALL_NEGATIVES),
+                     f"{row_name(tasks).lower()}/PS+PR+RW/seed{seed}") for seed in options.all_seeds()]
+            for tasks in ROWS}
 
+
+def independent_runs(options: TableOptions, cache: RunCache) -> list[tuple[Any, str]]:
+    """The runs this table needs that depend on no other run (see altr.reproduce)."""
+    return [item for items in row_requests(options, cache).values() for item in items]
+
+
+def run(options: TableOptions, cache: RunCache) -> TableResult:
     start = time.perf_counter()
-    records = cache.runs_per_row({tasks: [(cache.row_config(dataclasses.replace(options, seed=seed), tasks,
-                                                            ALL_NEGATIVES), f"{row_name(tasks).lower()}/PS+PR+RW/seed{seed}")
-                                          for seed in options.all_seeds()]
-                                  for tasks in ROWS})
+    records = cache.runs_per_row(row_requests(options, cache))
     rows, ours = build_rows(records)
     per_seed = per_seed_auc(records, row_name)
     seeds = options.all_seeds()

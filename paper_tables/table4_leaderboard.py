@@ -22,10 +22,11 @@ from paper_tables.agent_runs import (
     agent_row_runs,
     agent_scale,
     baseline_and_altr_rows,
+    pretraining_request,
     pretraining_run,
     scale_note,
 )
-from paper_tables.augmented_data import augmented_set, training_file
+from paper_tables.augmented_data import augmented_set, speaker_request, training_file
 from paper_tables.common import (
     TableOptions,
     TableResult,
@@ -85,6 +86,11 @@ def leaderboard_runs(options: TableOptions, cache: RunCache) -> tuple[TableOptio
             "altr_aug": AgentRow("rcm", "both", source, "rcm/warm-CMA+NVS/train+aug",
                                  {"train_data": ("train", str(training_file(cache, aug)))})}
     return single, {name: runs[0] for name, runs in agent_row_runs(single, cache, rows).items()}
+
+
+def independent_runs(options: TableOptions, cache: RunCache) -> list[tuple[Any, str]]:
+    """The runs this table needs that depend on no other run (see altr.reproduce)."""
+    return [speaker_request(options), pretraining_request(options, cache, "CMA+NVS")]
 
 
 def run(options: TableOptions, cache: RunCache) -> TableResult:

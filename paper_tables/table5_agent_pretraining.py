@@ -22,6 +22,7 @@ from paper_tables.agent_runs import (
     per_seed_metric,
     pretraining_run,
     scale_note,
+    warm_start_requests,
 )
 from paper_tables.common import (
     TableOptions,
@@ -69,6 +70,11 @@ def train_rows(options: TableOptions, cache: RunCache) -> dict[str, list[RunReco
         f"{agent}/{source}": AgentRow(agent, "none" if source == "none" else "both", pretrained.get(source),
                                       f"{agent}/warm-{source}")
         for agent in AGENTS for source in SOURCES})
+
+
+def independent_runs(options: TableOptions, cache: RunCache) -> list[tuple[Any, str]]:
+    """The runs this table needs that depend on no other run (see altr.reproduce)."""
+    return warm_start_requests(options, cache)
 
 
 def run(options: TableOptions, cache: RunCache) -> TableResult:

@@ -18,6 +18,7 @@ from paper_tables.agent_runs import (
     metric_cells,
     metric_columns,
     per_seed_metric,
+    pretraining_request,
     pretraining_run,
     scale_note,
 )
@@ -77,6 +78,11 @@ def metric_rows(records: dict[str, list[RunRecord]]) -> list[dict[str, Any]]:
              **metric_cells(runs, TABLE6_ENCODER_ABLATION[paper_key[name]] if name in paper_key else None),
              "n_seeds": len(runs), "run_keys": " ".join(r.key for r in runs),
              "wall_s": sum(r.wall_s for r in runs)} for name, runs in records.items()]
+
+
+def independent_runs(options: TableOptions, cache: RunCache) -> list[tuple[Any, str]]:
+    """The runs this table needs that depend on no other run (see altr.reproduce)."""
+    return [pretraining_request(options, cache, "CMA+NVS")]
 
 
 def run(options: TableOptions, cache: RunCache) -> TableResult:

@@ -44,6 +44,25 @@ def test_reproduce_trains_shared_runs_once_and_reports_paper_beside_ours(options
     assert (options.out / "table3" / "environment.json").is_file()
 
 
+class RequestLog(RunCache):
+    """The run cache, logging the labels of each request."""
+
+    def runs(self, items):
+        self.requests = [*getattr(self, "requests", []), [label for _, label in items]]
+        return super().runs(items)
+
+
+def test_reproduce_asks_for_every_independent_run_at_once_before_the_tables(options):
+    cache = RequestLog(options.cache_dir, train_fn=FakeTrainer(), make_config=fake_config)
+    reproduce.reproduce(options, ["1", "3"], cache, echo=False)
+    first = cache.requests[0]
+    assert len(first) == len(set(first)) == 9, "7 Table 1 runs + Table 3's NVS and CMA+NVS, the shared one once"
+    assert {"cma/PS/seed0", "nvs/PS+PR+RW/seed0", "cma+nvs/PS+PR+RW/seed0"} <= set(first)
+    # The agent tables add the speaker, first (the longest), and their warm starts once.
+    labels = [label for _, label in reproduce.independent_runs(options, ["1", "3", "4", "5"], cache)]
+    assert labels[0] == "speaker/seed0" and len(labels) == len(set(labels)) == 10
+
+
 def test_a_failing_table_is_reported_and_does_not_stop_the_others(options):
     def trainer(cfg):
         if "nvs" in cfg.tasks:
