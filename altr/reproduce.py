@@ -14,9 +14,10 @@ Stages, in the order a table needs them: the data directory -> pre-training runs
 and 3, Figure 3; the CMA+NVS run is the warm start and the ranker) and the speaker, asked of
 the cache together before any table (each table module's `independent_runs`) -> the
 augmented data the speaker writes, scored by CMA and by the speaker
-(paper_tables.augmented_data) -> agent runs (Tables 2, 4-6, Figure 4) -> tables -> REPORT.md. Every run is cached by the hash
-of its configuration and every derived file by what it was made from (an augmented set by its
-speaker, scores by the set's content and the scoring run, a subset by its content), so an
+(paper_tables.augmented_data) -> agent runs (Tables 2, 4-6, Figure 4) -> tables ->
+REPORT.md. Every run is cached by the hash of its configuration and every derived file by
+what it was made from (an augmented set by its speaker, scores by the set's content and the
+scoring run, a subset by its content), so an
 interrupted reproduction resumes where it stopped (a run killed mid-way resumes from its last
 checkpoint), a changed configuration reruns only what depends on it, and every file is
 written atomically (no half-written table after a kill).

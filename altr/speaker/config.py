@@ -196,8 +196,8 @@ PRESETS: dict[str, dict[str, Any]] = {
     "real": dict(hidden=256, attn_dim=64, lr=1e-3, weight_decay=0.0, dropout=0.3, batch_size=50, steps=2000,
                  checkpoint_every=500, log_every=50, feature_source="grounded", feature_norm="global",
                  view_dropout=0.3),
-    # The real recipe for 800 steps (about 3 epochs, some 5 minutes), the speaker of the
-    # 2.5-hour real-data reproduction (`--scale real_quick`).
+    # The real recipe for 800 steps (about 3 epochs; 518 s with another run beside it), the
+    # speaker of the 2.5-hour real-data reproduction (`--scale real_quick`).
     "real_quick": dict(hidden=256, attn_dim=64, lr=1e-3, weight_decay=0.0, dropout=0.3, batch_size=50, steps=800,
                        checkpoint_every=400, log_every=50, feature_source="grounded", feature_norm="global",
                        view_dropout=0.3),
