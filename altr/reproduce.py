@@ -17,10 +17,10 @@ augmented data the speaker writes, scored by CMA and by the speaker
 (paper_tables.augmented_data) -> agent runs (Tables 2, 4-6, Figure 4) -> tables ->
 REPORT.md. Every run is cached by the hash of its configuration and every derived file by
 what it was made from (an augmented set by its speaker, scores by the set's content and the
-scoring run, a subset by its content), so an
-interrupted reproduction resumes where it stopped (a run killed mid-way resumes from its last
-checkpoint), a changed configuration reruns only what depends on it, and every file is
-written atomically (no half-written table after a kill).
+scoring run, a subset by its content), so an interrupted reproduction resumes where it
+stopped (a run killed mid-way resumes from its last checkpoint), a changed configuration
+reruns only what depends on it, and every file is written atomically (no half-written table
+after a kill).
 
 --jobs N (default 1) starts N-1 worker processes beside this one. They run the same tables
 on the same run cache, into a scratch directory (<out>/.workers/, removed at the end), and
