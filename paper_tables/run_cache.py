@@ -238,6 +238,11 @@ def _locked(path: Path, blocking: bool = True) -> Iterator[bool]:
             fcntl.flock(handle, fcntl.LOCK_UN)
 
 
+def row_items(rows: Mapping[Any, Sequence[tuple[Any, str]]]) -> list[tuple[Any, str]]:
+    """The (cfg, label) items of {row: [(cfg, label) per seed]}, rows in order: one request."""
+    return [item for items in rows.values() for item in items]
+
+
 class RunCache:
     """`cache.run(cfg, label)` trains `cfg` unless a finished run with the same key exists."""
 
@@ -304,7 +309,7 @@ class RunCache:
     def runs_per_row(self, rows: Mapping[Row, Sequence[tuple[Any, str]]]) -> dict[Row, list[RunRecord]]:
         """The runs of several table rows ({row: [(cfg, label) per seed]}) through one `runs`
         call, regrouped per row."""
-        records = iter(self.runs([item for items in rows.values() for item in items]))
+        records = iter(self.runs(row_items(rows)))
         return {row: [next(records) for _ in items] for row, items in rows.items()}
 
     def _run_unless_busy(self, cfg: Any, label: str, blocking: bool) -> RunRecord | None:

@@ -26,7 +26,7 @@ from paper_tables.common import (
     write_table,
 )
 from paper_tables.paper_numbers import TABLE1_ROWS, TABLE1_VAL_UNSEEN_AUC
-from paper_tables.run_cache import RunCache, run_entry
+from paper_tables.run_cache import RunCache, row_items, run_entry
 
 NAME = "table1"
 TITLE = "Table 1: negative-mining strategies (CMA training, AUC on PR+RW validation negatives)"
@@ -94,7 +94,7 @@ def row_requests(options: TableOptions, cache: RunCache) -> dict[tuple[str, ...]
 
 def independent_runs(options: TableOptions, cache: RunCache) -> list[tuple[Any, str]]:
     """The runs this table needs that depend on no other run (see altr.reproduce)."""
-    return [item for items in row_requests(options, cache).values() for item in items]
+    return row_items(row_requests(options, cache))
 
 
 def run(options: TableOptions, cache: RunCache) -> TableResult:

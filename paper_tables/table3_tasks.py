@@ -26,7 +26,7 @@ from paper_tables.common import (
     write_table,
 )
 from paper_tables.paper_numbers import TABLE3_AUC
-from paper_tables.run_cache import RunCache, run_entry
+from paper_tables.run_cache import RunCache, row_items, run_entry
 
 NAME = "table3"
 TITLE = "Table 3: pre-training tasks (AUC on PR+RW validation negatives)"
@@ -97,7 +97,7 @@ def row_requests(options: TableOptions, cache: RunCache) -> dict[tuple[str, ...]
 
 def independent_runs(options: TableOptions, cache: RunCache) -> list[tuple[Any, str]]:
     """The runs this table needs that depend on no other run (see altr.reproduce)."""
-    return [item for items in row_requests(options, cache).values() for item in items]
+    return row_items(row_requests(options, cache))
 
 
 def run(options: TableOptions, cache: RunCache) -> TableResult:
