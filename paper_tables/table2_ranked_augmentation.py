@@ -75,7 +75,7 @@ RANDOM_SUBSET_SEED = 0
 # Agent steps on a subset, per speaker scale (None: the agent preset's). A few thousand
 # pairs are seen many times over by a full run; the real scale's 2,000 steps are 36 epochs
 # of the 1% subset (18 of the 2%) and cost about a third of a full run.
-AGENT_STEPS: dict[str, int | None] = {"smoke": None, "default": 500, "real_quick": 600, "real": 2000,
+AGENT_STEPS: dict[str, int | None] = {"smoke": None, "default": 250, "real_quick": 600, "real": 2000,
                                       "paper": None}
 KEY_COLUMNS = ["size", "strategy", "pairs", "share of our set %"]
 COLUMNS = [*KEY_COLUMNS, *metric_columns(), "n_seeds"]

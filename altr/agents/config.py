@@ -178,8 +178,8 @@ PRESETS: dict[str, dict[str, Any]] = {
     # (K is still 3 at the end): with 0.99 RCM turned pure policy gradient by step ~600 and
     # collapsed to val-unseen SR 5.6 (random agent 2.2); with 0.999 it ends at 23.6.
     "default": dict(_SMALL, text_hidden=64, text_layers=2, text_out=128, visual_hidden=128, visual_layers=2,
-                    attn_dim=64, proj_dim=64, batch_size=32, steps=1000, checkpoint_every=250, log_every=25,
-                    bc_warmup_steps=200, bc_k_decay=0.999),
+                    attn_dim=64, proj_dim=64, batch_size=32, steps=500, checkpoint_every=250, log_every=25,
+                    bc_warmup_steps=100, bc_k_decay=0.999),
     # The real data on 2 CPU cores (about 17 minutes a run, two runs side by side): the sizes of
     # pre-training's "real" preset (so its encoders warm-start), grounded object features,
     # about 11 epochs of the 14k train instructions. lr 1e-3 / 1e-4 rather than the paper's

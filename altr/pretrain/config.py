@@ -220,8 +220,8 @@ PRESETS: dict[str, dict[str, Any]] = {
                   balance_classes=True, checkpoint_every=100, log_every=10, val_max_instructions=60),
     # One table row on the embedded default world in a few CPU minutes (same recipe).
     "default": dict(text_hidden=64, text_out=128, visual_hidden=128, attn_dim=64, cross_dim=64,
-                    batch_instructions=16, steps=1000, optimizer="adam", lr=3e-3, cosine=True,
-                    balance_classes=True, checkpoint_every=250, log_every=25),
+                    batch_instructions=16, steps=600, optimizer="adam", lr=3e-3, cosine=True,
+                    balance_classes=True, checkpoint_every=200, log_every=25),
     # The real R2R data on this project's 2-core CPU: the default towers and recipe on the
     # word-grounded object features (one global scale), with dropout 0.3 on them (measured:
     # unseen-house AUC is limited by overfitting to the 61 training houses). 4,400 steps of

@@ -188,7 +188,7 @@ PRESETS: dict[str, dict[str, Any]] = {
     "smoke": dict(_SMALL, batch_size=16, steps=80, checkpoint_every=40, log_every=10, val_max_paths=24,
                   max_decode_len=40),
     # The embedded default world in a few CPU minutes.
-    "default": dict(_SMALL, hidden=128, attn_dim=64, batch_size=32, steps=1500, checkpoint_every=250,
+    "default": dict(_SMALL, hidden=128, attn_dim=64, batch_size=32, steps=1000, checkpoint_every=250,
                     log_every=25),
     # The real data on 2 shared CPU cores in about 15 minutes: the word-grounded object features
     # with one global scale and view dropout 0.3 (the agents' real preset), a 256-unit speaker,
