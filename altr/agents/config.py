@@ -172,11 +172,13 @@ PRESETS: dict[str, dict[str, Any]] = {
     # Seconds on one CPU core: tiny towers, a short run, few validation instructions.
     "smoke": dict(_SMALL, batch_size=16, steps=60, max_steps=10, checkpoint_every=30, log_every=10,
                   val_max_instructions=60, bc_warmup_steps=30, bc_k0=3.0, bc_k_decay=0.95),
-    # One table row on the embedded default world in a few CPU minutes.
-    # 1,000 steps: about 2.3 CPU minutes a run, so the 11 agent runs of Tables 4-6 and Figure 4
-    # fit the main command's hour beside the pre-training runs. K decays by 0.999 per PG batch
-    # (K is still 3 at the end): with 0.99 RCM turned pure policy gradient by step ~600 and
-    # collapsed to val-unseen SR 5.6 (random agent 2.2); with 0.999 it ends at 23.6.
+    # One table row on the embedded default world in a few CPU minutes. 500 steps, 100 of them
+    # behaviour cloning: 130-160 s an RCM run and 220-240 s a Speaker-Follower run, two at a
+    # time, so that the 20 agent runs fit the main command's hour beside the pre-training runs
+    # (measured from scratch: 44 min in all; at 1,000 steps it was projected at about 90 min
+    # on the same slow machine). RCM then ends at val-unseen SR 20.6 (23.6 at 1,000 steps).
+    # K decays by 0.999 per PG batch (K is still 3 at the end): with 0.99 RCM turned pure
+    # policy gradient by step ~600 of 1,000 and collapsed to val-unseen SR 5.6 (random 2.2).
     "default": dict(_SMALL, text_hidden=64, text_layers=2, text_out=128, visual_hidden=128, visual_layers=2,
                     attn_dim=64, proj_dim=64, batch_size=32, steps=500, checkpoint_every=250, log_every=25,
                     bc_warmup_steps=100, bc_k_decay=0.999),

@@ -218,7 +218,9 @@ PRESETS: dict[str, dict[str, Any]] = {
     "smoke": dict(text_hidden=64, text_out=64, visual_hidden=64, attn_dim=32, cross_dim=32,
                   batch_instructions=16, steps=300, optimizer="adam", lr=3e-3, cosine=True,
                   balance_classes=True, checkpoint_every=100, log_every=10, val_max_instructions=60),
-    # One table row on the embedded default world in a few CPU minutes (same recipe).
+    # One table row on the embedded default world in a few CPU minutes (same recipe): 600
+    # steps, 160-270 s a run two at a time, the 9 runs of Tables 1 and 3 in a third of the
+    # main command's hour (1,000 steps put the whole command at about 90 min on a slow day).
     "default": dict(text_hidden=64, text_out=128, visual_hidden=128, attn_dim=64, cross_dim=64,
                     batch_instructions=16, steps=600, optimizer="adam", lr=3e-3, cosine=True,
                     balance_classes=True, checkpoint_every=200, log_every=25),

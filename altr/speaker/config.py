@@ -187,7 +187,8 @@ PRESETS: dict[str, dict[str, Any]] = {
     # Seconds on one CPU core: a tiny speaker, a short run, few validation paths.
     "smoke": dict(_SMALL, batch_size=16, steps=80, checkpoint_every=40, log_every=10, val_max_paths=24,
                   max_decode_len=40),
-    # The embedded default world in a few CPU minutes.
+    # The embedded default world in a few CPU minutes (1,000 steps: 181 s beside another run,
+    # val-unseen BLEU-4 27.7 against 13.9 for the copy baseline).
     "default": dict(_SMALL, hidden=128, attn_dim=64, batch_size=32, steps=1000, checkpoint_every=250,
                     log_every=25),
     # The real data on 2 shared CPU cores in about 15 minutes: the word-grounded object features
