@@ -194,7 +194,7 @@ PRESETS: dict[str, dict[str, Any]] = {
                  bc_warmup_steps=500, bc_k_decay=0.9995, lr=1e-3, lr_pretrained=1e-4),
     # The same recipe for 1,000 steps (about 2 epochs), so that every table of the paper fits
     # one `altr.reproduce --data-dir real --jobs 2` (scale real_quick) within 2.5 hours on this
-    # 2-core machine: 20 agent runs beside 9 pre-training runs and the speaker (measured: 100 min
+    # 2-core machine: 20 agent runs beside 9 pre-training runs and the speaker (measured: 87 min
     # in all; an RCM run 5-6 min, a Speaker-Follower run 9-10 min, two at a time). BC-only warm-up
     # for a fifth of the run (the real preset's 500 of 5,000 is a tenth: a short run needs the
     # imitation signal longer); K decays slowly enough that behaviour cloning never stops.
