@@ -4,6 +4,7 @@ evaluate command."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -174,7 +175,7 @@ def test_resume_is_bit_exact(agent, smoke_data_dir, tmp_path):
         assert any(h["pg_fraction"] > 0 for h in whole.history)
 
 
-def fake_encoders(smoke_data_dir, directory, feature_dim=None):
+def fake_encoders(smoke_data_dir, directory, feature_dim=None, move_input="previous"):
     data = DataDir(smoke_data_dir)
     vocab = data.vocab()
     dim = feature_dim or data.features("objects").dim
@@ -185,7 +186,8 @@ def fake_encoders(smoke_data_dir, directory, feature_dim=None):
 
     visual = VisualEncoder(VisualEncoderConfig(feature_dim=dim, hidden=20, layers=1, attn_dim=8, move_dim=4),
                            view_orientations(), generator=gen)
-    save_encoders(language, visual, list(vocab.tokens), directory / "encoders", feature_source="objects")
+    save_encoders(language, visual, list(vocab.tokens), directory / "encoders", feature_source="objects",
+                  move_input=move_input)
     return language, visual
 
 
@@ -214,6 +216,96 @@ def test_warm_start_refuses_mismatched_encoders(smoke_data_dir, tmp_path):
                   Distributed("cpu")).build(None)
     with pytest.raises(ValueError, match="needs `pretrained`"):
         smoke_cfg(smoke_data_dir, tmp_path, warm_start="both")
+
+
+def test_warm_start_refuses_an_encoder_pretrained_with_another_move_input(smoke_data_dir, tmp_path):
+    fake_encoders(smoke_data_dir, tmp_path / "pre", move_input="next")
+    cfg = smoke_cfg(smoke_data_dir, tmp_path / "run", warm_start="visual", pretrained=str(tmp_path / "pre"))
+    with pytest.raises(ValueError, match="pre-trained with move input 'next', this agent uses 'previous'"):
+        AgentTask(cfg, Distributed("cpu")).build(None)
+    ok = smoke_cfg(smoke_data_dir, tmp_path / "ok", warm_start="visual", pretrained=str(tmp_path / "pre"),
+                   move_input="next")
+    AgentTask(ok, Distributed("cpu")).build(None)
+
+
+def test_agent_and_pretraining_presets_share_the_move_input():
+    from altr.agents.config import PRESETS as AGENT_PRESETS
+    from altr.pretrain.config import PRESETS as PRETRAIN_PRESETS
+    from altr.pretrain.config import PretrainConfig
+
+    for scale in AGENT_PRESETS:
+        agent = AgentConfig.preset(scale)
+        if scale in PRETRAIN_PRESETS:
+            assert agent.move_input == PretrainConfig.preset(scale).move_input == "previous", scale
+
+
+@pytest.mark.parametrize("move_input", ["previous", "next"])
+def test_the_navigator_state_is_the_pretraining_recurrence_over_the_visited_path(move_input, smoke_data_dir, tmp_path):
+    """Teacher-forced along a path, the navigator's LSTM state before each decision is what
+    the visual encoder computes over that path in pre-training (PathGeometry under the same
+    move input): with "previous" the state at the decision of step t has read the views of
+    t; with "next" (the ablation) the decision at t reads the state of step t - 1."""
+    from altr.agents.env import Episode
+    from altr.agents.rollout import rollout
+    from altr.agents.trainer import encode
+    from altr.data.orientation import PathGeometry
+
+    cfg = smoke_cfg(smoke_data_dir, tmp_path / "run", move_input=move_input, val_max_instructions=2)
+    task = AgentTask(cfg, Distributed("cpu"))
+    task.build(None)
+    model, data = task.model.eval(), task.agent_data
+    assert model.cfg.updates_first == (move_input == "previous")
+    instruction = next(i for i in data.data.instructions("train") if len(i.path) >= 4)
+    seen: list[torch.Tensor] = []
+    act = model.act
+
+    def spy(text, text_mask, state, *args):
+        out = act(text, text_mask, state, *args)
+        seen.append((out.state if out.state is not None else state)[-1][0][0].detach())
+        return out
+
+    model.act = spy  # type: ignore[method-assign]
+    tokens, lengths = encode(data.vocab, [instruction.text], cfg.max_tokens)
+    with torch.no_grad():
+        rollout(model, data.env, [Episode.from_instruction(instruction)], tokens, lengths, "teacher")
+    path = [step[0] for step in data.env.trajectories()[0]["trajectory"]]
+    path = [vp for k, vp in enumerate(path) if k == 0 or vp != path[k - 1]]
+    assert path[0] == instruction.path[0] and path[-1] == instruction.path[-1] and len(seen) == len(path)
+    views, moves = PathGeometry(data.data.world, "arrival", move_input).inputs(instruction.scan, path, instruction.heading)
+    features = np.stack([data.table.store.get(instruction.scan, vp) for vp in path])
+    with torch.no_grad():
+        encoded, _, _ = model.visual(torch.as_tensor(features)[None], torch.ones(1, len(path)),
+                                     torch.as_tensor(views)[None], torch.as_tensor(moves)[None])
+    expected = encoded[0] if move_input == "previous" else torch.cat([torch.zeros_like(encoded[0, :1]), encoded[0, :-1]])
+    torch.testing.assert_close(torch.stack(seen), expected, atol=1e-5, rtol=1e-4)
+
+
+def test_mixed_rule_adds_imitation_to_every_policy_gradient_batch(smoke_data_dir, tmp_path):
+    cfg = smoke_cfg(smoke_data_dir, tmp_path / "run", rcm_rule="mixed", bc_warmup_steps=1, batch_size=4,
+                    val_max_instructions=2)
+    assert [rcm_phase(cfg, s, 0, 0) for s in range(3)] == ["bc", "mixed", "mixed"]
+    assert rcm_phase(dataclasses.replace(cfg, rcm_rule="imitation"), 5, 0, 0) == "bc"
+    task = AgentTask(cfg, Distributed("cpu"))
+    task.build(None)
+    task.train_step()
+    both = task.train_step()
+    assert both["pg"] == 1.0 and both["policy_steps"] == 1.0
+    # weights: with no imitation the loss is the policy-gradient loss alone, and the two differ
+    task2 = AgentTask(dataclasses.replace(cfg, out_dir=str(tmp_path / "r2"), il_weight=0.0), Distributed("cpu"))
+    task2.build(None)
+    task2.train_step()
+    assert task2.train_step()["loss"] != pytest.approx(both["loss"])
+
+
+def test_standardised_advantage_has_unit_scale_and_keeps_its_sign():
+    log_p = torch.zeros(1, 3, requires_grad=True)
+    returns, values = torch.tensor([[10.0, 0.0, -20.0]]), torch.zeros(1, 3)
+    mask = torch.tensor([[True, True, True]])
+    plain = reinforce_losses(log_p, torch.zeros(1, 3), values, returns, mask)["policy"]
+    scaled = reinforce_losses(log_p, torch.zeros(1, 3), values, 100 * returns, mask, standardise=True)["policy"]
+    same = reinforce_losses(log_p, torch.zeros(1, 3), values, returns, mask, standardise=True)["policy"]
+    assert scaled.item() == pytest.approx(same.item())  # the reward's unit no longer matters
+    assert same.item() == pytest.approx(plain.item() / returns.std().item())
 
 
 def test_train_command_runs_and_refuses_bad_arguments(smoke_data_dir, tmp_path, capsys):

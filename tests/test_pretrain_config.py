@@ -23,11 +23,11 @@ def test_presets_and_paper_sizes():
     # the real-data scale: at least 5 epochs of the 14,039 R2R train instructions
     real = PretrainConfig.preset("real")
     assert real.steps * real.batch_instructions >= 5 * 14_039
-    assert (real.feature_source, real.feature_norm) == ("grounded", "global")
+    assert (real.feature_source, real.feature_norm) == ("sight", "global")
     # one view convention everywhere
     for scale in PRESETS:
         cfg = PretrainConfig.preset(scale)
-        assert (cfg.view_frame, cfg.move_input, cfg.nvs_target) == ("arrival", "next", "learned")
+        assert (cfg.view_frame, cfg.move_input, cfg.nvs_target) == ("arrival", "previous", "learned")
 
 
 def test_view_convention_options_are_validated():

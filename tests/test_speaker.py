@@ -419,5 +419,5 @@ def test_config_errors_name_the_key(tmp_path):
     with pytest.raises(ValueError, match="dropout must lie in"):
         SpeakerConfig.preset("smoke", dropout=1.5)
     cfg = SpeakerConfig.preset("real")
-    assert (cfg.feature_source, cfg.feature_norm) == ("grounded", "global")
+    assert (cfg.feature_source, cfg.feature_norm) == ("sight", "global")
     assert SpeakerConfig.from_dict(cfg.to_dict()) == cfg

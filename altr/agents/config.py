@@ -5,13 +5,32 @@ Choices the paper leaves open (Sec. 5.2 / 6.1), stated once here:
 - Step limit `max_steps` = 20 panoramic moves (R2R paths have 4-6 hops; the limit only
   stops agents that wander).
 - RCM: gamma = 0.9; entropy bonus 0.01 x the mean policy entropy; value (baseline) loss
-  weight 0.5; advantage R_t - b_t not normalised. Behaviour cloning first (`bc_warmup_steps`
-  batches), then each policy-gradient batch is preceded by K behaviour-cloning batches with
-  K = floor(bc_k0 * bc_k_decay ** n) after n policy-gradient batches (exponential decay, so
-  training becomes pure policy gradient: with bc_k0 = 4 and decay 0.9 after 14 PG batches).
-  Behaviour cloning is teacher forcing along the shortest path (the demonstrations).
+  weight 0.5. Behaviour cloning is teacher forcing along the shortest path (the
+  demonstrations); it alone fills the first `bc_warmup_steps` batches. After them,
+  `rcm_rule` says how imitation and policy gradient share the batches:
+  - "interleaved": each policy-gradient batch is preceded by K behaviour-cloning batches,
+    K = floor(bc_k0 * bc_k_decay ** n) after n policy-gradient batches (exponential decay,
+    so training becomes pure policy gradient: with bc_k0 = 4 and decay 0.9 after 14 PG
+    batches); the advantage R_t - b_t is not normalised;
+  - "mixed" (EnvDrop, Tan et al. 2019): every batch is rolled out twice, teacher-forced and
+    sampled, and the loss is il_weight x imitation + pg_weight x (policy-gradient loss),
+    the advantage standardised over the batch's acting steps, so the policy term has the
+    imitation term's scale whatever the reward's unit (metres);
+  - "imitation": behaviour cloning only (no policy gradient).
 - SF: student forcing: every action is sampled from the policy and the loss is the
-  cross-entropy against the teacher's action at the visited state.
+  cross-entropy against the teacher's action at the visited state, after `bc_warmup_steps`
+  teacher-forced batches: a fresh policy sampled from the start almost never visits the goal,
+  so STOP is almost never the teacher's label and P(STOP) collapses (measured on the smoke
+  world: 1 STOP label in 995), and the follower never learns to stop. The warm-up is our
+  departure from pure student forcing; `sf_teacher_weight` > 0 adds a second one, a
+  teacher-forced pass in every batch (loss: student CE + weight x teacher CE), which keeps
+  one STOP label per demonstration in every batch.
+- Step order and move input (`move_input`): "previous" (the default) updates the
+  navigator's state with the current panorama and the previous action before deciding, the
+  order of Fried et al. and RCM, and pre-training's move input "previous"; "next" decides
+  first and advances after, with the chosen move (pre-training's "next", the ablation);
+  "none" updates first without any move input. A warm-started visual encoder must have been
+  pre-trained with the same move input.
 - Learning rates: `lr` for every parameter that is not warm-started and `lr_pretrained` for
   the warm-started encoders (the paper: 1e-4 without pre-training, 1e-5 with; we read
   "1e-5 if warm-started" as applying to the pre-trained parts, the new layers keeping 1e-4).
@@ -38,7 +57,8 @@ from altr.config_file import read_config_object
 AGENTS = ("sf", "rcm")
 WARM_STARTS = ("none", "language", "visual", "both")
 OPTIMIZERS = ("sgd", "adam")
-MOVE_INPUTS = ("next", "none")
+MOVE_INPUTS = ("previous", "next", "none")
+RCM_RULES = ("interleaved", "mixed", "imitation")
 NON_SEMANTIC = ("progress", "resume", "out_dir", "data_dir", "pretrained")
 
 
@@ -68,7 +88,7 @@ class AgentConfig:
     visual_hidden: int = 512
     visual_layers: int = 2
     attn_dim: int = 128
-    move_input: str = "next"
+    move_input: str = "previous"
     view_dropout: float = 0.0
     proj_dim: int = 128
     value_hidden: int = 128
@@ -91,6 +111,10 @@ class AgentConfig:
     bc_warmup_steps: int = 0
     bc_k0: float = 4.0
     bc_k_decay: float = 0.9
+    rcm_rule: str = "interleaved"
+    il_weight: float = 1.0  # "mixed": weight of the imitation loss
+    pg_weight: float = 1.0  # "mixed": weight of the policy-gradient loss (policy + value + entropy)
+    sf_teacher_weight: float = 1.0  # SF: weight of a teacher-forced pass added to every student-forced batch
     # Validation
     val_splits: tuple[str, ...] = ("val_seen", "val_unseen")
     val_max_instructions: int = 0  # 0 = all
@@ -117,7 +141,7 @@ class AgentConfig:
         if not self.train_data:
             raise ValueError("AgentConfig.train_data: name at least one split or file")
         for name, allowed in (("agent", AGENTS), ("warm_start", WARM_STARTS), ("optimizer", OPTIMIZERS),
-                              ("move_input", MOVE_INPUTS), ("feature_norm", ("per_dim", "global", "none"))):
+                              ("move_input", MOVE_INPUTS), ("rcm_rule", RCM_RULES), ("feature_norm", ("per_dim", "global", "none"))):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"AgentConfig.{name} must be one of {allowed}, got {getattr(self, name)!r}")
         if self.warm_start != "none" and not self.pretrained:
@@ -190,7 +214,7 @@ PRESETS: dict[str, dict[str, Any]] = {
     # slowly enough (0.9995 per PG batch) that behaviour cloning never stops within the run.
     "real": dict(_SMALL, text_hidden=64, text_layers=2, text_out=128, visual_hidden=128, visual_layers=2,
                  attn_dim=64, proj_dim=64, batch_size=32, steps=5000, checkpoint_every=500, log_every=50,
-                 eval_every=1000, feature_source="grounded", feature_norm="global", view_dropout=0.3,
+                 eval_every=1000, feature_source="sight", feature_norm="global", view_dropout=0.3,
                  bc_warmup_steps=500, bc_k_decay=0.9995, lr=1e-3, lr_pretrained=1e-4),
     # The same recipe for 1,000 steps (about 2 epochs), so that every table of the paper fits
     # one `altr.reproduce --data-dir real --jobs 2` (scale real_quick) within 2.5 hours on this
@@ -200,11 +224,11 @@ PRESETS: dict[str, dict[str, Any]] = {
     # imitation signal longer); K decays slowly enough that behaviour cloning never stops.
     "real_quick": dict(_SMALL, text_hidden=64, text_layers=2, text_out=128, visual_hidden=128, visual_layers=2,
                        attn_dim=64, proj_dim=64, batch_size=32, steps=1000, checkpoint_every=500, log_every=50,
-                       eval_every=500, feature_source="grounded", feature_norm="global", view_dropout=0.3,
+                       eval_every=500, feature_source="sight", feature_norm="global", view_dropout=0.3,
                        bc_warmup_steps=200, bc_k_decay=0.9995, lr=1e-3, lr_pretrained=1e-4),
     # The paper's sizes and optimisers (Sec. 6.1); batch size and step count are ours.
     "paper": dict(batch_size=64, steps=1_000_000, lr=1e-4, lr_pretrained=1e-5, lr_decay=0.5,
-                  lr_decay_every=200_000, checkpoint_every=5000, log_every=100, feature_source="grounded",
+                  lr_decay_every=200_000, checkpoint_every=5000, log_every=100, feature_source="sight",
                   feature_norm="global", bc_warmup_steps=10_000),
 }
 

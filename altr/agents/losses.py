@@ -35,11 +35,17 @@ def discounted_returns(rewards: Tensor, mask: Tensor, gamma: float) -> Tensor:
 
 
 def reinforce_losses(log_probs: Tensor, entropy: Tensor, values: Tensor, returns: Tensor,
-                     mask: Tensor) -> dict[str, Tensor]:
+                     mask: Tensor, *, standardise: bool = False) -> dict[str, Tensor]:
     """REINFORCE with a learned baseline: policy loss -E[log pi(a_t|s_t) (R_t - b_t)] (the
     advantage is a constant for the policy), value loss E[(b_t - R_t)^2], and the mean entropy
-    (the caller weighs it as a bonus)."""
+    (the caller weighs it as a bonus). `standardise`: the advantage divided by its standard
+    deviation over the acting steps (not re-centred: its sign, better or worse than the
+    baseline expects, is kept), so the policy term does not scale with the reward's unit."""
     advantage = (returns - values).detach()
+    if standardise:
+        acting = advantage[mask.bool()]
+        if acting.numel() > 1:
+            advantage = advantage / acting.std().clamp(min=1e-6)
     return {"policy": -masked_mean(log_probs * advantage, mask),
             "value": masked_mean((values - returns.detach()) ** 2, mask),
             "entropy": masked_mean(entropy, mask)}

@@ -1,22 +1,30 @@
 """The navigator of Sec. 5.1, built from the pre-training encoders.
 
-At step t, with h_{t-1} the top layer of the visual encoder's LSTM (zeros at t = 0):
+At step t, with h_{t-1} the top layer of the visual encoder's LSTM (zeros at t = 0) and
+a_{t-1} the move input of the previous action ([0, 0, 0, 1] at t = 0), in the step order of
+Fried et al. (2018) and RCM (`updates_first`, the default):
 
     v_{t,1..36}  = VisualEncoder.views(features_t, orientations_t)     (views relative to the heading)
-    c_text       = Attention(h_{t-1}, h^X_{1..n})                       (Eq. 12)
+    h_t          = LSTM([pool(v_t; h_{t-1}); a_{t-1}], h_{t-1})         (the state sees where it stands)
+    c_text       = Attention(h_t, h^X_{1..n})                           (Eq. 12)
     c_visual     = Attention(c_text, v_{t,1..36})                       (Eq. 13)
-    p_d          = softmax_d([h_{t-1}; c_text; c_visual] W_c (u_d W_u)^T)  over STOP and the candidates
-    h_t          = LSTM([pool(v_t; h_{t-1}); move input of the chosen action], h_{t-1})
+    p_d          = softmax_d([h_t; c_text; c_visual] W_c (u_d W_u)^T)   over STOP and the candidates
+
+This is exactly the visual encoder's pre-training recurrence under move input "previous"
+(altr.data.orientation.PathGeometry): at step t the pooled views of t and the move that led
+to t, so a warm-started encoder sees the sequence it was trained on.
+
+The ablation (`updates_first` false, move input "next") decides from h_{t-1}, which has not
+seen the current panorama except through c_visual, and advances the LSTM after the decision
+with the pooled views and the move input of the chosen action (pre-training's "next").
 
 Choices the paper leaves open:
 - u_d of a candidate: the (standardised) feature of the view the direction falls in,
   concatenated with [sin d, cos d, sin e, cos e] of the direction itself (d relative to the
   agent's heading), as Fried et al. (2018); u of STOP is a learned vector of the same size.
   Column 0 of the logits is STOP, column k + 1 candidate k.
-- The LSTM is advanced after the decision with exactly the visual encoder's pre-training
-  input: the views of t attention-pooled with h_{t-1} as the query, concatenated with the
-  move input of the chosen action ([sin d, cos d, sin e, 0], STOP = [0, 0, 0, 1]), so a
-  warm-started visual encoder sees the sequence it was trained on.
+- Move inputs are [sin d, cos d, sin e, 0] of a chosen direction and [0, 0, 0, 1] for STOP
+  and for the start (the convention of PathGeometry).
 - Attention is scaled dot-product in the key space: the query is a linear map of the query
   vector into the key size (text: the language encoder's output size; visual: the view
   size D + 4), softmax over the (masked) keys, the context the weighted sum of the keys.
@@ -46,6 +54,7 @@ class NavigatorConfig:
     visual: VisualEncoderConfig
     proj_dim: int = 128  # size of the bilinear space of W_c and W_u
     value_hidden: int = 128
+    updates_first: bool = True  # the step order of Fried et al. / RCM (see the module docstring)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -53,7 +62,9 @@ class NavigatorConfig:
     @classmethod
     def from_dict(cls, data: dict) -> NavigatorConfig:
         return cls(language=LanguageEncoderConfig(**data["language"]), visual=VisualEncoderConfig(**data["visual"]),
-                   proj_dim=data["proj_dim"], value_hidden=data["value_hidden"])
+                   proj_dim=data["proj_dim"], value_hidden=data["value_hidden"],
+                   # checkpoints written before the step order was a choice decided first
+                   updates_first=data.get("updates_first", False))
 
 
 def attention(query: Tensor, keys: Tensor, mask: Tensor | None = None) -> tuple[Tensor, Tensor]:
@@ -70,6 +81,7 @@ class StepOutput:
     logits: Tensor  # (B, 1 + K): STOP, then the candidates; -inf where padded
     value: Tensor  # (B,) baseline b_t
     pooled: Tensor  # (B, D + 4) the pooled views (the LSTM input with the move)
+    state: State | None = None  # h_t when the navigator updates first (None otherwise)
 
 
 class Navigator(nn.Module):
@@ -101,12 +113,21 @@ class Navigator(nn.Module):
         return self.visual.initial_state(batch, device)
 
     def act(self, text: Tensor, text_mask: Tensor, state: State, features: Tensor, orientations: Tensor,
-            cand_view: Tensor, cand_orient: Tensor, cand_mask: Tensor) -> StepOutput:
+            cand_view: Tensor, cand_orient: Tensor, cand_mask: Tensor, previous_move: Tensor | None = None) -> StepOutput:
         """Scores STOP and the candidates at one step (features (B, 36, D), orientations
-        (B, 36, 4), cand_view (B, K) int64, cand_orient (B, K, 4), cand_mask (B, K) bool)."""
+        (B, 36, 4), cand_view (B, K) int64, cand_orient (B, K, 4), cand_mask (B, K) bool).
+        A navigator that updates first needs `previous_move` (B, 4) and returns h_t in
+        `state`; the other decides from `state` (h_{t-1}) and is advanced afterwards."""
         views = self.visual.views(features, orientations)
         pooled, _ = self.visual.pool(views, state)
-        h = state[-1][0]
+        new_state = None
+        if self.cfg.updates_first:
+            if previous_move is None:
+                raise ValueError("this navigator updates its state before deciding: pass previous_move")
+            new_state = self.advance(pooled, previous_move, state)
+            h = new_state[-1][0]
+        else:
+            h = state[-1][0]
         c_text, _ = attention(self.text_query(h), text, text_mask)
         c_visual, _ = attention(self.visual_query(c_text), views)
         ctx = torch.cat([h, c_text, c_visual], dim=-1)
@@ -119,12 +140,17 @@ class Navigator(nn.Module):
         valid = torch.cat([torch.ones_like(cand_mask[:, :1]), cand_mask], dim=1)
         logits = logits.masked_fill(~valid, float("-inf"))
         value = self.value(ctx.detach()).squeeze(-1)
-        return StepOutput(logits=logits, value=value, pooled=pooled)
+        return StepOutput(logits=logits, value=value, pooled=pooled, state=new_state)
 
     def advance(self, pooled: Tensor, move: Tensor, state: State) -> State:
         """h_t = LSTM([pooled v_t; move input], h_{t-1}) (no move input if the encoder reads none)."""
         lstm_input = torch.cat([pooled, move.to(pooled.dtype)], dim=-1) if self.cfg.visual.move_dim else pooled
         return self.visual.step(lstm_input, state)
+
+
+def start_moves(batch: int) -> np.ndarray:
+    """(B, 4) the previous-move input at t = 0 (no move yet), as pre-training's "previous"."""
+    return np.tile(np.asarray(STOP_MOVE, dtype=np.float32), (batch, 1))
 
 
 def move_inputs(actions: np.ndarray, cand_orient: np.ndarray) -> np.ndarray:

@@ -17,7 +17,7 @@ import torch
 from torch import Tensor
 
 from altr.agents.env import STOP, Episode, PanoramicEnv
-from altr.agents.navigator import Navigator, move_inputs
+from altr.agents.navigator import Navigator, move_inputs, start_moves
 
 MODES = ("teacher", "sample", "greedy")
 
@@ -50,12 +50,19 @@ def rollout(model: Navigator, env: PanoramicEnv, episodes: Sequence[Episode], to
         raise ValueError("teacher forcing needs goals")
     text, text_mask = model.encode_instructions(tokens, lengths)
     state = model.initial_state(len(episodes), device)
+    previous_move = torch.as_tensor(start_moves(len(episodes)), device=device)
+    updates_first = model.cfg.updates_first
     steps: list[dict[str, Any]] = []
     while not env.done:
         as_t = lambda a, dt=torch.float32: torch.as_tensor(a, device=device, dtype=dt)  # noqa: E731
         out = model.act(text, text_mask, state, as_t(obs.features), as_t(obs.orientations),
                         as_t(obs.candidate_view, torch.int64), as_t(obs.candidate_orientation),
-                        as_t(obs.candidate_mask, torch.bool))
+                        as_t(obs.candidate_mask, torch.bool), previous_move if updates_first else None)
+        active = torch.as_tensor(obs.active, device=device)
+        keep = active[:, None]
+        if out.state is not None:  # h_t already holds step t (the navigator updates first)
+            state = [(torch.where(keep, h1, h0), torch.where(keep, c1, c0))
+                     for (h1, c1), (h0, c0) in zip(out.state, state, strict=True)]
         log_p = torch.log_softmax(out.logits, dim=-1)
         probs = log_p.exp()
         entropy = -(probs * log_p.masked_fill(probs == 0, 0.0)).sum(-1)
@@ -67,17 +74,18 @@ def rollout(model: Navigator, env: PanoramicEnv, episodes: Sequence[Episode], to
             cols = out.logits.argmax(-1)
         else:
             cols = torch.multinomial(probs.detach().cpu(), 1, generator=generator).squeeze(-1).to(device)
-        active = torch.as_tensor(obs.active, device=device)
         cols = torch.where(active, cols, torch.zeros_like(cols))
         actions = cols.cpu().numpy() - 1  # column 0 = STOP = -1
         steps.append({"logits": out.logits, "actions": cols, "teacher": teacher_cols, "entropy": entropy,
                       "log_probs": log_p.gather(1, cols[:, None]).squeeze(1), "values": out.value,
                       "mask": active})
         move = torch.as_tensor(move_inputs(actions, obs.candidate_orientation), device=device)
-        new_state = model.advance(out.pooled, move, state)
-        keep = active[:, None]
-        state = [(torch.where(keep, h1, h0), torch.where(keep, c1, c0))
-                 for (h1, c1), (h0, c0) in zip(new_state, state, strict=True)]
+        if updates_first:
+            previous_move = move
+        else:
+            new_state = model.advance(out.pooled, move, state)
+            state = [(torch.where(keep, h1, h0), torch.where(keep, c1, c0))
+                     for (h1, c1), (h0, c0) in zip(new_state, state, strict=True)]
         t0 = time.perf_counter()
         obs = env.step(np.where(obs.active, actions, STOP))
         env_s += time.perf_counter() - t0

@@ -72,8 +72,10 @@ def step_seed(cfg: AgentConfig, step: int, rank: int) -> int:
 def rcm_phase(cfg: AgentConfig, step: int, pg_done: int, bc_since_pg: int) -> str:
     """"bc" or "pg" for step `step` (0-based) of RCM, given the policy-gradient batches done
     and the behaviour-cloning batches since the last one (see AgentConfig's docstring)."""
-    if step < cfg.bc_warmup_steps:
+    if step < cfg.bc_warmup_steps or cfg.rcm_rule == "imitation":
         return "bc"
+    if cfg.rcm_rule == "mixed":
+        return "mixed"
     k = int(np.floor(cfg.bc_k0 * cfg.bc_k_decay ** pg_done))
     return "bc" if bc_since_pg < k else "pg"
 
@@ -90,7 +92,8 @@ def build_navigator(cfg: AgentConfig, vocab_size: int, feature_dim: int, orienta
 
 def navigator_with(cfg: AgentConfig, lang: LanguageEncoderConfig, vis: VisualEncoderConfig,
                    orientations: np.ndarray, word_vectors: np.ndarray | None) -> Navigator:
-    ncfg = NavigatorConfig(language=lang, visual=vis, proj_dim=cfg.proj_dim, value_hidden=cfg.value_hidden)
+    ncfg = NavigatorConfig(language=lang, visual=vis, proj_dim=cfg.proj_dim, value_hidden=cfg.value_hidden,
+                           updates_first=cfg.move_input != "next")
     return Navigator(ncfg, orientations, generator=torch.Generator().manual_seed(cfg.seed), word_vectors=word_vectors)
 
 
@@ -132,6 +135,10 @@ class AgentTask(TrainingTask):
         if warm is not None and cfg.warm_visual() and warm.meta.get("feature_source", cfg.feature_source) != cfg.feature_source:
             raise ValueError(f"{cfg.pretrained}: the visual encoder was pre-trained on {warm.meta['feature_source']!r} "
                              f"features, this agent reads {cfg.feature_source!r} (set feature_source)")
+        if warm is not None and cfg.warm_visual() and warm.meta.get("move_input", "next") != cfg.move_input:
+            raise ValueError(f"{cfg.pretrained}: the visual encoder was pre-trained with move input "
+                             f"{warm.meta.get('move_input', 'next')!r}, this agent uses {cfg.move_input!r} (set "
+                             "move_input, or pre-train with the agent's: the encoder must see what it was trained on)")
         if saved:
             vocab = Vocab(saved["vocab"])
         elif warm is not None and cfg.warm_language():
@@ -251,16 +258,19 @@ class AgentTask(TrainingTask):
         episodes = [Episode.from_instruction(i) for i in instr]
         env = self.agent_data.env
         if cfg.agent == "sf":
-            phase = "sf"
+            phase = "bc" if self.step < cfg.bc_warmup_steps else "sf"
         else:
             phase = rcm_phase(cfg, self.step, self.pg_done, self.bc_since_pg)
+        imitation = None
+        if phase == "mixed" or (phase == "sf" and cfg.sf_teacher_weight > 0):  # the teacher-forced pass first, then the sampled one (its env state is kept)
+            imitation = rollout(self.model, env, episodes, tokens, lengths, "teacher", generator=generator)
         mode = "teacher" if phase == "bc" else "sample"
         record = rollout(self.model, env, episodes, tokens, lengths, mode, generator=generator)
         rewards = torch.as_tensor(env.rewards(), dtype=torch.float32, device=self.dist.device)
         pad = record.mask.shape[1] - rewards.shape[1]
         if pad > 0:
             rewards = torch.nn.functional.pad(rewards, (0, pad))
-        losses = self._losses(phase, record, rewards)
+        losses = self._losses(phase, record, rewards, imitation)
         self.optimizer.zero_grad(set_to_none=True)
         losses["loss"].backward()
         if self.dist.world > 1:  # average the gradients over ranks (see build)
@@ -274,7 +284,7 @@ class AgentTask(TrainingTask):
             torch.nn.utils.clip_grad_norm_(self.model.value.parameters(), cfg.grad_clip)
         self.optimizer.step()
         self.scheduler.step()
-        if phase == "pg":
+        if phase in ("pg", "mixed"):
             self.pg_done, self.bc_since_pg = self.pg_done + 1, 0
         elif phase == "bc" and self.step >= cfg.bc_warmup_steps:
             self.bc_since_pg += 1
@@ -285,16 +295,28 @@ class AgentTask(TrainingTask):
         return {"loss": float(losses["loss"].detach()), "reward": float(rewards.sum(1).mean()),
                 "policy_success": float(env.success().mean()) if policy else 0.0,
                 "policy_steps": 1.0 if policy else 0.0, "episodes": float(len(instr) * self.dist.world),
-                "step_s": elapsed, "env_s": record.env_s, "pg": 1.0 if phase == "pg" else 0.0}
+                "step_s": elapsed, "env_s": record.env_s + (imitation.env_s if imitation else 0.0),
+                "pg": 1.0 if phase in ("pg", "mixed") else 0.0}
 
-    def _losses(self, phase: str, record: Rollout, rewards: torch.Tensor) -> dict[str, torch.Tensor]:
+    def _losses(self, phase: str, record: Rollout, rewards: torch.Tensor,
+                imitation: Rollout | None = None) -> dict[str, torch.Tensor]:
         cfg = self.cfg
         assert record.teacher is not None
-        if phase in ("sf", "bc"):
+        if phase == "bc" or (phase == "sf" and imitation is None):
             return {"loss": imitation_loss(record.logits, record.teacher, record.mask)}
+        if phase == "sf":
+            assert imitation is not None and imitation.teacher is not None
+            return {"loss": imitation_loss(record.logits, record.teacher, record.mask)
+                    + cfg.sf_teacher_weight * imitation_loss(imitation.logits, imitation.teacher, imitation.mask)}
         returns = discounted_returns(rewards, record.mask, cfg.gamma)
-        parts = reinforce_losses(record.log_probs, record.entropy, record.values, returns, record.mask)
-        return {"loss": parts["policy"] + cfg.value_coef * parts["value"] - cfg.entropy_coef * parts["entropy"]}
+        parts = reinforce_losses(record.log_probs, record.entropy, record.values, returns, record.mask,
+                                 standardise=phase == "mixed")
+        pg = parts["policy"] + cfg.value_coef * parts["value"] - cfg.entropy_coef * parts["entropy"]
+        if phase == "pg":
+            return {"loss": pg}
+        assert imitation is not None and imitation.teacher is not None
+        il = imitation_loss(imitation.logits, imitation.teacher, imitation.mask)
+        return {"loss": cfg.il_weight * il + cfg.pg_weight * pg}
 
     def scalar_names(self) -> list[str]:
         return ["epoch", "lr", "loss", "reward", "success", "pg_fraction", "episodes_per_s", "env_share"]

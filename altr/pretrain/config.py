@@ -73,12 +73,15 @@ class PretrainConfig:
     cross_dim: int = 128
     nvs_ks: tuple[int, ...] = (1, 2)
     # "per_dim": standardise each dimension (train-scan statistics; dense CNN features);
-    # "global": one scale for all dimensions (sparse features, e.g. "grounded"); "none".
+    # "global": one scale for all dimensions (sparse features, e.g. "sight"); "none".
     feature_norm: str = "per_dim"
     # The view convention (altr.data.orientation): views relative to the arrival heading or
-    # in the house frame (ablation); the per-step move input (next move, previous move, none).
+    # in the house frame (ablation); the per-step move input (previous move, next move, none).
+    # "previous" is the agents' default step order (altr.agents.navigator): at step t the state
+    # reads the views of t and the move that led there, so a warm-started encoder sees in
+    # navigation exactly what it saw here.
     view_frame: str = "arrival"
-    move_input: str = "next"
+    move_input: str = "previous"
     view_dropout: float = 0.0  # dropout on the image features (training only)
     nvs_target: str = "learned"  # NVS latents: context-free pooling, or "state" (ablation)
     cosine: bool = False  # CMA on L2-normalised projections x learned temperature (not the paper)
@@ -230,19 +233,19 @@ PRESETS: dict[str, dict[str, Any]] = {
     # 16 instructions = 5 epochs of the 14,039 train instructions, about 30 minutes on one core.
     "real": dict(text_hidden=64, text_out=128, visual_hidden=128, attn_dim=64, cross_dim=64,
                  batch_instructions=16, steps=4400, optimizer="adam", lr=3e-3, cosine=True,
-                 balance_classes=True, checkpoint_every=500, log_every=25, feature_source="grounded",
+                 balance_classes=True, checkpoint_every=500, log_every=25, feature_source="sight",
                  feature_norm="global", view_dropout=0.3),
     # The same recipe for half an epoch (440 steps, about 4 minutes on an idle core): the
     # scale at which the tables' orderings are judged over 3 seeds on this machine (Tables 1
     # and 3 are 9 runs per seed).
     "real_quick": dict(text_hidden=64, text_out=128, visual_hidden=128, attn_dim=64, cross_dim=64,
                        batch_instructions=16, steps=440, optimizer="adam", lr=3e-3, cosine=True,
-                       balance_classes=True, checkpoint_every=220, log_every=20, feature_source="grounded",
+                       balance_classes=True, checkpoint_every=220, log_every=20, feature_source="sight",
                        feature_norm="global", view_dropout=0.3),
     # The paper's sizes and optimiser (Sec. 6.1); batch size and step count are our choice.
     # The paper used ResNet-152 features; without images we give it the grounded objects.
     "paper": dict(batch_instructions=32, steps=1_500_000, optimizer="sgd", lr=1e-2, checkpoint_every=5000,
-                  log_every=100, feature_source="grounded", feature_norm="global"),
+                  log_every=100, feature_source="sight", feature_norm="global"),
 }
 
 

@@ -195,17 +195,17 @@ PRESETS: dict[str, dict[str, Any]] = {
     # with one global scale and view dropout 0.3 (the agents' real preset), a 256-unit speaker,
     # batch 50 for 2,000 steps, about 7 epochs of the 14,039 train instructions.
     "real": dict(hidden=256, attn_dim=64, lr=1e-3, weight_decay=0.0, dropout=0.3, batch_size=50, steps=2000,
-                 checkpoint_every=500, log_every=50, feature_source="grounded", feature_norm="global",
+                 checkpoint_every=500, log_every=50, feature_source="sight", feature_norm="global",
                  view_dropout=0.3),
     # The real recipe for 800 steps (about 3 epochs; 518 s with another run beside it), the
     # speaker of the 2.5-hour real-data reproduction (`--scale real_quick`).
     "real_quick": dict(hidden=256, attn_dim=64, lr=1e-3, weight_decay=0.0, dropout=0.3, batch_size=50, steps=800,
-                       checkpoint_every=400, log_every=50, feature_source="grounded", feature_norm="global",
+                       checkpoint_every=400, log_every=50, feature_source="sight", feature_norm="global",
                        view_dropout=0.3),
     # The released code's sizes and optimiser (see the module docstring); grounded objects, as
     # every real-data preset of this package, since there are no images.
     "paper": dict(batch_size=100, steps=20_000, lr=1e-4, weight_decay=5e-4, dropout=0.5, hidden=512,
-                  checkpoint_every=5000, log_every=100, feature_source="grounded", feature_norm="global"),
+                  checkpoint_every=5000, log_every=100, feature_source="sight", feature_norm="global"),
 }
 
 

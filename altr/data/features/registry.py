@@ -96,3 +96,12 @@ def _grounded(dd: DataDir, path: Path | None, progress: bool = False, **options:
     if path is not None:
         raise ValueError("the 'grounded' source is built from the data directory; it takes no path")
     return open_grounded_features(dd, progress=progress, **options)
+
+
+@register_feature_source("sight")
+def _sight(dd: DataDir, path: Path | None, progress: bool = False, **options: Any) -> FeatureStore:
+    from altr.data.features.sight import open_sight_features
+
+    if path is not None:
+        raise ValueError("the 'sight' source is built from the data directory; it takes no path")
+    return open_sight_features(dd, progress=progress, **options)
