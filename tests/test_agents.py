@@ -345,3 +345,74 @@ def test_train_data_adds_instruction_files_and_is_keyed_only_when_set(smoke_data
     with pytest.raises(FileNotFoundError, match="nowhere.json: training data file not found"):
         AgentTask(smoke_cfg(smoke_data_dir, tmp_path / "r3", train_data="train," + str(tmp_path / "nowhere.json")),
                   Distributed("cpu")).build(None)
+
+
+def test_swapped_instructions_keep_the_episode_and_take_another_paths_text(smoke_data_dir):
+    from altr.agents.controls import swapped_within_house
+
+    instr = DataDir(smoke_data_dir).instructions("val_unseen")
+    swapped = swapped_within_house(instr)
+    assert swapped == swapped_within_house(instr)  # seeded
+    by_text = {}
+    for ins in instr:
+        by_text.setdefault(ins.text, set()).add(ins.path_id)
+    changed = 0
+    for before, after in zip(instr, swapped, strict=True):
+        assert (after.instr_id, after.scan, after.path, after.heading) == (before.instr_id, before.scan, before.path,
+                                                                          before.heading)
+        same_scan = {i.path_id for i in instr if i.scan == before.scan}
+        if len(same_scan) > 1:
+            assert before.path_id not in by_text[after.text] or len(by_text[after.text]) > 1
+            changed += after.text != before.text
+    assert changed > 0.9 * len(instr)
+
+
+def test_text_free_agent_reads_no_words(smoke_data_dir, tmp_path):
+    from altr.agents.trainer import instruction_texts
+
+    instr = DataDir(smoke_data_dir).instructions("train")[:3]
+    cfg = smoke_cfg(smoke_data_dir, tmp_path, text_input="none")
+    assert instruction_texts(instr, cfg) == ["", "", ""]
+    assert instruction_texts(instr, smoke_cfg(smoke_data_dir, tmp_path)) == [i.text for i in instr]
+    with pytest.raises(ValueError, match="text_input"):
+        smoke_cfg(smoke_data_dir, tmp_path, text_input="some")
+
+
+def test_a_release_evaluates_like_its_run_and_keeps_no_optimizer_state(sf_run, smoke_data_dir, tmp_path, capsys):
+    from altr.agents.__main__ import main
+    from altr.agents.release import config_digest, read_release
+
+    release = tmp_path / "releases" / "sf"
+    assert main(["release", str(sf_run.out_dir), "--out", str(release), "--trained-by", "python -m altr.agents ..."]) == 0
+    state = torch.load(release / "checkpoint.pt", weights_only=True)
+    assert "optimizer" not in state and "scheduler" not in state
+    record = read_release(release)
+    assert record["config_digest"] == config_digest(json.loads((release / "config.json").read_text()))
+    assert record["val_metrics"] == sf_run.val_metrics and "val_unseen/swapped_SR" in record["val_metrics"]
+    assert "| [sf](sf/) | sf |" in (release.parent / "README.md").read_text()
+    capsys.readouterr()
+    for source in (sf_run.out_dir, release):
+        assert main(["evaluate", str(source), "--split", "val_unseen", "--data-dir", str(smoke_data_dir),
+                     "--results", str(tmp_path / f"{source.name}.json")]) == 0
+    a = json.loads((tmp_path / f"{sf_run.out_dir.name}.json").read_text())
+    b = json.loads((tmp_path / "sf.json").read_text())
+    assert a == b
+    with pytest.raises(FileNotFoundError, match="not a finished agent run"):
+        from altr.agents.release import release_run
+
+        release_run(tmp_path, tmp_path / "nothing", "x")
+
+
+def test_committed_releases_load_and_match_their_config_digest():
+    from pathlib import Path
+
+    from altr.agents.evaluate import load_agent
+    from altr.agents.release import config_digest, read_release, weights_digest
+
+    releases = sorted(p.parent for p in (Path(__file__).parent.parent / "docs" / "results").glob("*/*/release.json"))
+    assert releases, "the headline real-data runs are released under docs/results/"
+    for release in releases:
+        record = read_release(release)
+        model, cfg, _ = load_agent(release)
+        assert config_digest(cfg.to_dict()) == record["config_digest"], release
+        assert weights_digest(model.state_dict()) == record["weights_digest"], release

@@ -2,6 +2,9 @@
 --scale S --data-dir D --out RUN [--steps N] [--seed S] [--device cpu|cuda] [--set key=value ...]
 
 python -m altr.agents evaluate RUN --split val_seen|val_unseen|test --data-dir D --results FILE
+    [--swap-instructions]
+
+python -m altr.agents release RUN --out DIR --trained-by "the command that trained RUN"
 
 `train` runs single-process or one process per rank under torchrun and prints the result
 JSON (without the history) on rank 0. `evaluate` decodes greedily (one trajectory per
@@ -55,7 +58,8 @@ def _train(args, parser) -> int:
 def _evaluate(args) -> int:
     from altr.agents.evaluate import evaluate_split
 
-    metrics = evaluate_split(args.run, args.split, resolve_data_dir(args.data_dir), args.results, device=args.device)
+    metrics = evaluate_split(args.run, args.split, resolve_data_dir(args.data_dir), args.results, device=args.device,
+                             swap_instructions=args.swap_instructions)
     if metrics is None:
         print(f"wrote the {args.split} submission file {args.results} (official results format); the test split "
               "has no goals, so there is no score: submit it to the R2R leaderboard")
@@ -85,12 +89,24 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("--data-dir", type=data_dir_argument, required=True, help=DATA_DIR_HELP)
     e.add_argument("--results", required=True)
     e.add_argument("--device", default="cpu")
+    r = sub.add_parser("release", help="a finished run's weights (no optimizer state), config and results files")
+    r.add_argument("run", help="the finished agent run directory")
+    r.add_argument("--out", required=True, help="the release directory; its parent's README.md lists every release")
+    r.add_argument("--trained-by", required=True, help="the command that trained the run (recorded)")
+    e.add_argument("--swap-instructions", action="store_true",
+                   help="the control: each instruction's text swapped for one of another path of the same house")
     args = parser.parse_args(argv)
     try:
         if args.command == "train":
             if args.warm_start != "none" and not args.pretrained:
                 parser.error(f"--warm-start {args.warm_start} needs --pretrained RUN_DIR")
             return _train(args, parser)
+        if args.command == "release":
+            from altr.agents.release import release_run, write_index
+
+            out = release_run(args.run, args.out, args.trained_by)
+            print(f"released {args.run} as {out}; index {write_index(out.parent)}")
+            return 0
         return _evaluate(args)
     except (ValueError, FileNotFoundError, KeyError) as err:
         print(f"error: {err}", file=sys.stderr)

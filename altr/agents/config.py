@@ -59,6 +59,7 @@ WARM_STARTS = ("none", "language", "visual", "both")
 OPTIMIZERS = ("sgd", "adam")
 MOVE_INPUTS = ("previous", "next", "none")
 RCM_RULES = ("interleaved", "mixed", "imitation")
+TEXT_INPUTS = ("instruction", "none")
 NON_SEMANTIC = ("progress", "resume", "out_dir", "data_dir", "pretrained")
 
 
@@ -76,6 +77,7 @@ class AgentConfig:
     feature_norm: str = "per_dim"  # "per_dim", "global" or "none" (as pre-training)
     prefetch_mb: float = 1024.0
     max_tokens: int = 80
+    text_input: str = "instruction"  # "none": the text-free control (every instruction empty)
     max_train_instructions: int = 0  # 0 = all
     # What the agent trains on, in order: split names of the data dir ("train") and/or R2R-format
     # JSON files (e.g. speaker-augmented paths); the paper's ALTR trains on train + augmented.
@@ -141,7 +143,7 @@ class AgentConfig:
         if not self.train_data:
             raise ValueError("AgentConfig.train_data: name at least one split or file")
         for name, allowed in (("agent", AGENTS), ("warm_start", WARM_STARTS), ("optimizer", OPTIMIZERS),
-                              ("move_input", MOVE_INPUTS), ("rcm_rule", RCM_RULES), ("feature_norm", ("per_dim", "global", "none"))):
+                              ("move_input", MOVE_INPUTS), ("rcm_rule", RCM_RULES), ("text_input", TEXT_INPUTS), ("feature_norm", ("per_dim", "global", "none"))):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"AgentConfig.{name} must be one of {allowed}, got {getattr(self, name)!r}")
         if self.warm_start != "none" and not self.pretrained:

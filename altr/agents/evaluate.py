@@ -32,9 +32,12 @@ def load_agent(run_dir: str | Path, device: str = "cpu") -> tuple[Navigator, Age
 
 
 def evaluate_split(run_dir: str | Path, split: str, data_dir: str | Path, results: str | Path, *,
-                   device: str = "cpu") -> dict[str, float] | None:
+                   device: str = "cpu", swap_instructions: bool = False) -> dict[str, float] | None:
     """Write the results file of `split` and return its metrics (None for the test split,
-    which has no goals: the file is the leaderboard submission)."""
+    which has no goals: the file is the leaderboard submission). `swap_instructions`: the
+    control of altr.agents.controls, each instruction's text from another path of its house."""
+    from altr.agents.controls import swapped_within_house
+
     from altr.data import DataDir, FeatureTable
     from altr.eval import evaluate_results_file
     from altr.training import torch_threads
@@ -44,6 +47,8 @@ def evaluate_split(run_dir: str | Path, split: str, data_dir: str | Path, result
     instructions = data.instructions(split)
     if not instructions:
         raise ValueError(f"{data}: split {split!r} has no instructions")
+    if swap_instructions:
+        instructions = swapped_within_house(instructions)
     table = FeatureTable(data.features(cfg.feature_source, cfg.feature_path or None), data.world,
                          sorted(data.scans(split)), cfg.prefetch_mb)
     agent_data = AgentData(data, vocab, table, PanoramicEnv(data.world, table, max_steps=cfg.max_steps))

@@ -34,6 +34,7 @@ from altr.models import LanguageEncoderConfig, VisualEncoderConfig, load_encoder
 from altr.training import Distributed, LoopSpec, TrainingTask, run_loop, torch_threads
 
 CHECKPOINT_FORMAT = "altr-agent/1"
+SWAPPED_KEYS = ("swapped_SR", "swapped_SPL")  # the swapped-instruction control (altr.agents.controls)
 RESULT_NAME = "result.json"
 
 
@@ -105,6 +106,11 @@ class AgentData:
     vocab: Any
     table: Any
     env: PanoramicEnv
+
+
+def instruction_texts(instructions: Sequence, cfg: AgentConfig) -> list[str]:
+    """What the agent reads of each instruction: its text, or nothing for the text-free control."""
+    return [i.text if cfg.text_input == "instruction" else "" for i in instructions]
 
 
 def encode(vocab, texts: Sequence[str], max_tokens: int) -> tuple[torch.Tensor, torch.Tensor]:
@@ -253,7 +259,7 @@ class AgentTask(TrainingTask):
         seed = step_seed(cfg, self.step, self.dist.rank)
         torch.manual_seed(seed)
         generator = torch.Generator().manual_seed(seed)
-        tokens, lengths = encode(self.vocab, [i.text for i in instr], cfg.max_tokens)
+        tokens, lengths = encode(self.vocab, instruction_texts(instr, cfg), cfg.max_tokens)
         tokens, lengths = tokens.to(self.dist.device), lengths.to(self.dist.device)
         episodes = [Episode.from_instruction(i) for i in instr]
         env = self.agent_data.env
@@ -338,7 +344,7 @@ class AgentTask(TrainingTask):
         """Every metric of the final evaluation; evaluations during training fill SR, SPL, NE."""
         from altr.eval import METRIC_KEYS
 
-        return [f"{split}/{key}" for split in self.cfg.val_splits for key in METRIC_KEYS]
+        return [f"{split}/{key}" for split in self.cfg.val_splits for key in (*METRIC_KEYS, *SWAPPED_KEYS)]
 
     def evaluate(self) -> dict[str, float]:
         out = {}
@@ -349,8 +355,10 @@ class AgentTask(TrainingTask):
 
     def final_evaluation(self, history: Sequence[Mapping[str, Any]]) -> tuple[dict[str, float], dict[str, Any]]:
         """Every metric of altr.eval (PL, NE, SR, OSR, SPL, nDTW, ...) on each validation
-        split, as "<split>/<metric>"; the greedy trajectories are kept for `finish`, which
-        writes them as official results files."""
+        split, as "<split>/<metric>", and the swapped-instruction control's SR and SPL
+        ("<split>/swapped_SR", altr.agents.controls); the greedy trajectories are kept for
+        `finish`, which writes them as official results files."""
+        from altr.agents.controls import swapped_within_house
         from altr.eval import evaluate
 
         out: dict[str, float] = {}
@@ -360,6 +368,8 @@ class AgentTask(TrainingTask):
             metrics = evaluate(self.agent_data.data.world, instr, [t["trajectory"] for t in trajectories])
             out.update({f"{split}/{k}": float(v) for k, v in metrics.items()})
             self.final_trajectories[split] = trajectories
+            swapped = greedy_metrics(self.model, self.agent_data, swapped_within_house(instr), self.cfg)
+            out.update({f"{split}/swapped_{k}": float(swapped[k]) for k in ("SR", "SPL")})
         return out, {}
 
     def finish(self, state: Mapping[str, Any], out_dir: Path) -> None:
@@ -393,7 +403,7 @@ def greedy_trajectories(model: Navigator, agent_data: AgentData, instructions: S
     try:
         for start in range(0, len(instructions), batch_size):
             chunk = instructions[start : start + batch_size]
-            tokens, lengths = encode(agent_data.vocab, [i.text for i in chunk], cfg.max_tokens)
+            tokens, lengths = encode(agent_data.vocab, instruction_texts(chunk, cfg), cfg.max_tokens)
             episodes = [Episode.from_instruction(i, with_goal=with_goals) for i in chunk]
             rollout(model, agent_data.env, episodes, tokens.to(device), lengths.to(device), "greedy")
             out.extend(agent_data.env.trajectories())

@@ -4,10 +4,12 @@ side by side, a pure-Python lookup over the same graphs (positions and adjacency
 one Python loop per neighbour per step, as VLN code without a core does).
 
     python -m altr.bench agents [--data-dir embedded:smoke] [--agent rcm] [--steps 20] [--batch 32]
+        [--scale real_quick] [--set text_hidden=256 ...]
 
 Two measurements per lookup: (1) environment only: teacher-forced episodes through the
 environment (no model), episodes per second; (2) training: `--steps` training steps of the
-smoke navigator (`AgentTask`), episodes per second and the environment's share of the step.
+navigator of `--scale` (`AgentTask`, its features and tower sizes, `--set` overriding any
+field), episodes per second on one thread and the environment's share of the step.
 """
 
 from __future__ import annotations
@@ -121,21 +123,38 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--steps", type=int, default=10)
     parser.add_argument("--batch", type=int, default=32)
     parser.add_argument("--rounds", type=int, default=10)
+    parser.add_argument("--scale", default="smoke", help="the AgentConfig preset whose navigator is timed")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="any other AgentConfig field")
     args = parser.parse_args(argv)
+    import json
+
+    overrides = {}
+    for item in args.set:
+        key, sep, value = item.partition("=")
+        if not sep:
+            parser.error(f"--set expects KEY=VALUE, got {item!r}")
+        try:
+            overrides[key] = json.loads(value)
+        except json.JSONDecodeError:
+            overrides[key] = value
     root = resolve_data_dir(args.data_dir)
     data = DataDir(root)
     instr = data.instructions("train")
-    table = FeatureTable(data.features("objects"), data.world, sorted({i.scan for i in instr}), 1024)
+    base = AgentConfig.preset(args.scale, agent=args.agent, **overrides)
+    table = FeatureTable(data.features(base.feature_source, base.feature_path or None), data.world,
+                         sorted({i.scan for i in instr}), 1024)
     rows = []
     for name, cls in (("native", PanoramicEnv), ("python", PythonCandidatesEnv)):
         env = cls(data.world, table, max_steps=20)
         env_only(env, instr, args.batch, 1)  # warm the caches
         eps_env = env_only(env, instr, args.batch, args.rounds)
-        cfg = AgentConfig.preset("smoke", agent=args.agent, data_dir=str(root), out_dir="unused", progress=False,
-                                 batch_size=args.batch, val_splits=())
+        cfg = AgentConfig.preset(args.scale, agent=args.agent, data_dir=str(root), out_dir="unused", progress=False,
+                                 batch_size=args.batch, val_splits=(), threads=1, **overrides)
         eps_train, share = training(cfg, cls, args.steps)
         rows.append((name, eps_env, eps_train, share, lookup_us(env, instr, args.batch)))
-    print(f"agents benchmark on {root} ({args.agent}, batch {args.batch}, {args.steps} training steps)")
+    print(f"agents benchmark on {root} ({args.agent}, scale {args.scale} {overrides or ''}, {base.feature_source} "
+          f"features, towers text {base.text_hidden}x{base.text_layers}/{base.text_out} visual "
+          f"{base.visual_hidden}x{base.visual_layers}, batch {args.batch}, {args.steps} training steps, one thread)")
     print(f"{'candidates':<11} {'lookup us/batch':>16} {'env-only eps/s':>15} {'training eps/s':>15} {'env share':>10}")
     for name, eps_env, eps_train, share, us in rows:
         print(f"{name:<11} {us:>16.1f} {eps_env:>15.1f} {eps_train:>15.1f} {100 * share:>9.1f}%")

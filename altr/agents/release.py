@@ -1,0 +1,106 @@
+"""Released agent runs: a finished run's weights without optimizer state, its config, its
+official results files and a record of how it was made, in a directory that
+`python -m altr.agents evaluate DIR ...` accepts as it accepts the run itself.
+
+A release directory holds
+- checkpoint.pt: the run's checkpoint less the optimizer and scheduler state (the same
+  format, so `load_agent` reads it), a few MB;
+- config.json: the AgentConfig, data and output paths blanked;
+- release.json: the config digest (sha256 of the fields that change the result), the weights
+  digest, the training revision, step, wall time, the command that trained it, and the final
+  validation metrics (SR, SPL, ... and the swapped-instruction control);
+- results_<split>.json: the run's greedy trajectories in the official results format.
+
+`write_index` lists every release of a folder in its README.md, one row each."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import shutil
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from altr.agents.config import NON_SEMANTIC, AgentConfig
+from altr.agents.trainer import CHECKPOINT_FORMAT, RESULT_NAME, results_file_name
+from altr.training import read_checkpoint
+
+RELEASE_NAME = "release.json"
+CONFIG_NAME = "config.json"
+KEPT = ("format", "config", "navigator_config", "vocab", "model", "step", "agent", "warm_start")
+
+
+def config_digest(config: dict[str, Any]) -> str:
+    """sha256 of the config fields that change the result (NON_SEMANTIC ones left out)."""
+    fields = {k: v for k, v in AgentConfig.from_dict(config).to_dict().items() if k not in NON_SEMANTIC}
+    return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()
+
+
+def weights_digest(model_state: dict[str, torch.Tensor]) -> str:
+    h = hashlib.sha256()
+    for name, value in model_state.items():
+        h.update(name.encode())
+        h.update(value.detach().cpu().contiguous().numpy().tobytes())
+    return h.hexdigest()
+
+
+def release_run(run_dir: str | Path, out_dir: str | Path, command: str) -> Path:
+    """Write the release of the finished run `run_dir` into `out_dir` (see the module docstring)."""
+    run, out = Path(run_dir), Path(out_dir)
+    result_path = run / RESULT_NAME
+    if not result_path.is_file():
+        raise FileNotFoundError(f"{result_path}: not a finished agent run (no {RESULT_NAME})")
+    result = json.loads(result_path.read_text())
+    state = read_checkpoint(run, CHECKPOINT_FORMAT, "altr agent")
+    config = {**state["config"], "data_dir": "", "out_dir": ""}
+    out.mkdir(parents=True, exist_ok=True)
+    torch.save({k: state[k] for k in KEPT if k in state} | {"config": config}, out / "checkpoint.pt")
+    (out / CONFIG_NAME).write_text(json.dumps(config, indent=1))
+    record = {"config_digest": config_digest(config), "weights_digest": weights_digest(state["model"]),
+              "git_revision": result.get("git_revision"), "step": result.get("step"), "wall_s": result.get("wall_s"),
+              "command": command, "val_metrics": result.get("val_metrics", {})}
+    (out / RELEASE_NAME).write_text(json.dumps(record, indent=1))
+    for split in config.get("val_splits", []):
+        source = run / results_file_name(split)
+        if source.is_file():
+            shutil.copyfile(source, out / results_file_name(split))
+    return out
+
+
+def read_release(release_dir: str | Path) -> dict[str, Any]:
+    path = Path(release_dir) / RELEASE_NAME
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: not a released agent run")
+    return json.loads(path.read_text())
+
+
+ROW_KEYS = (("val_seen", "SR"), ("val_seen", "SPL"), ("val_unseen", "SR"), ("val_unseen", "SPL"),
+            ("val_unseen", "PL"), ("val_unseen", "swapped_SR"))
+
+
+def write_index(folder: str | Path) -> Path:
+    """README.md of `folder`: one row per release directory in it (sorted by name)."""
+    folder = Path(folder)
+    rows = ["| run | agent | val seen SR | val seen SPL | val unseen SR | val unseen SPL | val unseen PL (m) "
+            "| swapped-instruction SR | steps | wall (min) | trained at |",
+            "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for release in sorted(p.parent for p in folder.glob(f"*/{RELEASE_NAME}")):
+        record = read_release(release)
+        config = json.loads((release / CONFIG_NAME).read_text())
+        metrics = record["val_metrics"]
+        cells = [f"{metrics[f'{s}/{k}']:.1f}" if f"{s}/{k}" in metrics else "-" for s, k in ROW_KEYS]
+        wall = f"{record['wall_s'] / 60:.0f}" if record.get("wall_s") else "-"
+        rows.append(f"| [{release.name}]({release.name}/) | {config['agent']} | " + " | ".join(cells)
+                    + f" | {record.get('step', '-')} | {wall} | {str(record.get('git_revision') or '-')[:7]} |")
+    commands = [f"- `{p.parent.name}`: `{read_release(p.parent)['command']}`"
+                for p in sorted(folder.glob(f"*/{RELEASE_NAME}"))]
+    text = "\n".join([f"# {folder.name}", "",
+                      "Real R2R data, greedy decoding, one trajectory per instruction; every metric as altr.eval "
+                      "computes it (official definitions). Swapped-instruction SR: the same episodes with each "
+                      "instruction taken from another path of the same house (altr.agents.controls). Generated by "
+                      f"`python -m altr.agents release RUN --out {folder}/NAME --trained-by COMMAND`.", "", *rows, "",
+                      "Commands:", "", *commands, ""])
+    (folder / "README.md").write_text(text)
+    return folder / "README.md"
