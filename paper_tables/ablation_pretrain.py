@@ -1,6 +1,7 @@
 """Ablation of the pre-training design on CMA+NVS with all negatives: what each change of
-the real-data issue bought (agent-relative views, the move input, word-grounded objects,
-context-free NVS targets, view dropout), each row removing one of them.
+the real-data work bought (agent-relative views, the move input, line-of-sight views over
+word-grounded objects, context-free NVS targets, view dropout), each row removing one of
+them.
 
     python -m paper_tables.ablation_pretrain [--data-dir real] [--scale real_quick] ...
 
@@ -41,7 +42,9 @@ VARIANTS: tuple[tuple[str, dict[str, Any]], ...] = (
     (FULL, {}),
     ("house-frame views, no move input", {"view_frame": "absolute", "move_input": "none"}),
     ("agent-relative views, no move input", {"move_input": "none"}),
-    ("object-category bag (per-dimension z-scores) instead of grounded objects",
+    ("the next move as move input (the old step order)", {"move_input": "next"}),
+    ("word-grounded objects of the viewpoint itself instead of line of sight", {"feature_source": "grounded"}),
+    ("object-category bag (per-dimension z-scores) instead of line of sight",
      {"feature_source": "objects", "feature_norm": "per_dim"}),
     ("NVS targets pooled with the path's own state", {"nvs_target": "state"}),
     ("no view dropout", {"view_dropout": 0.0}),

@@ -409,7 +409,8 @@ def test_committed_releases_load_and_match_their_config_digest():
     from altr.agents.evaluate import load_agent
     from altr.agents.release import config_digest, read_release, weights_digest
 
-    releases = sorted(p.parent for p in (Path(__file__).parent.parent / "docs" / "results").glob("*/*/release.json"))
+    releases = sorted(p.parent for p in (Path(__file__).parent.parent / "docs" / "results").glob("*/*/checkpoint.pt")
+                      if (p.parent / "release.json").is_file())
     assert releases, "the headline real-data runs are released under docs/results/"
     for release in releases:
         record = read_release(release)

@@ -93,6 +93,7 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("run", help="the finished agent run directory")
     r.add_argument("--out", required=True, help="the release directory; its parent's README.md lists every release")
     r.add_argument("--trained-by", required=True, help="the command that trained the run (recorded)")
+    r.add_argument("--no-weights", action="store_true", help="report the run without its checkpoint")
     e.add_argument("--swap-instructions", action="store_true",
                    help="the control: each instruction's text swapped for one of another path of the same house")
     args = parser.parse_args(argv)
@@ -104,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "release":
             from altr.agents.release import release_run, write_index
 
-            out = release_run(args.run, args.out, args.trained_by)
+            out = release_run(args.run, args.out, args.trained_by, weights=not args.no_weights)
             print(f"released {args.run} as {out}; index {write_index(out.parent)}")
             return 0
         return _evaluate(args)

@@ -208,30 +208,31 @@ PRESETS: dict[str, dict[str, Any]] = {
     "default": dict(_SMALL, text_hidden=64, text_layers=2, text_out=128, visual_hidden=128, visual_layers=2,
                     attn_dim=64, proj_dim=64, batch_size=32, steps=500, checkpoint_every=250, log_every=25,
                     bc_warmup_steps=100, bc_k_decay=0.999),
-    # The real data on 2 CPU cores (about 17 minutes a run, two runs side by side): the sizes of
-    # pre-training's "real" preset (so its encoders warm-start), grounded object features,
-    # about 11 epochs of the 14k train instructions. lr 1e-3 / 1e-4 rather than the paper's
-    # 1e-4 / 1e-5 (same 10x ratio): at 1e-4 a 800-step pilot stayed at the random agent's
-    # val-unseen SR (15-16%), at 1e-3 it rose to 23% within 450 steps. The K schedule decays
-    # slowly enough (0.9995 per PG batch) that behaviour cloning never stops within the run.
+    # The real data on one CPU core per run: the sizes of pre-training's "real" preset (so its
+    # encoders warm-start), line-of-sight features (one global scale), view dropout 0.1, 3,000
+    # steps of 32 episodes (about 7 epochs of the 14k train instructions). lr 1e-3 / 1e-4 rather
+    # than the paper's 1e-4 / 1e-5 (same 10x ratio): at 1e-4 an 800-step pilot stayed at the
+    # random agent's val-unseen SR (15-16%), at 1e-3 it rose to 23% within 450 steps. RCM
+    # learns by the "mixed" rule after 500 behaviour-cloning batches, SF by student forcing
+    # with a teacher-forced pass in every batch after 500 teacher-forced batches. Measured at
+    # seed 0 (docs/results/real-agents-line-of-sight/): RCM val seen SR 45.9, val unseen 39.5
+    # (imitation alone: 45.8 and 41.9: equal on val seen, the split that chooses); 25 min for
+    # RCM, 14 for imitation alone, with the other core busy.
     "real": dict(_SMALL, text_hidden=64, text_layers=2, text_out=128, visual_hidden=128, visual_layers=2,
-                 attn_dim=64, proj_dim=64, batch_size=32, steps=5000, checkpoint_every=500, log_every=50,
-                 eval_every=1000, feature_source="sight", feature_norm="global", view_dropout=0.3,
-                 bc_warmup_steps=500, bc_k_decay=0.9995, lr=1e-3, lr_pretrained=1e-4),
+                 attn_dim=64, proj_dim=64, batch_size=32, steps=3000, checkpoint_every=500, log_every=50,
+                 eval_every=1000, feature_source="sight", feature_norm="global", view_dropout=0.1,
+                 bc_warmup_steps=500, rcm_rule="mixed", lr=1e-3, lr_pretrained=1e-4),
     # The same recipe for 1,000 steps (about 2 epochs), so that every table of the paper fits
-    # one `altr.reproduce --data-dir real --jobs 2` (scale real_quick) within 2.5 hours on this
-    # 2-core machine: 20 agent runs beside 9 pre-training runs and the speaker (measured: 87 min
-    # in all; an RCM run 5-6 min, a Speaker-Follower run 9-10 min, two at a time). BC-only warm-up
-    # for a fifth of the run (the real preset's 500 of 5,000 is a tenth: a short run needs the
-    # imitation signal longer); K decays slowly enough that behaviour cloning never stops.
+    # one `altr.reproduce --data-dir real --jobs 2` (scale real_quick) on this 2-core machine.
+    # Behaviour cloning (teacher forcing for SF) for a fifth of the run.
     "real_quick": dict(_SMALL, text_hidden=64, text_layers=2, text_out=128, visual_hidden=128, visual_layers=2,
                        attn_dim=64, proj_dim=64, batch_size=32, steps=1000, checkpoint_every=500, log_every=50,
-                       eval_every=500, feature_source="sight", feature_norm="global", view_dropout=0.3,
-                       bc_warmup_steps=200, bc_k_decay=0.9995, lr=1e-3, lr_pretrained=1e-4),
+                       eval_every=500, feature_source="sight", feature_norm="global", view_dropout=0.1,
+                       bc_warmup_steps=200, rcm_rule="mixed", lr=1e-3, lr_pretrained=1e-4),
     # The paper's sizes and optimisers (Sec. 6.1); batch size and step count are ours.
     "paper": dict(batch_size=64, steps=1_000_000, lr=1e-4, lr_pretrained=1e-5, lr_decay=0.5,
                   lr_decay_every=200_000, checkpoint_every=5000, log_every=100, feature_source="sight",
-                  feature_norm="global", bc_warmup_steps=10_000),
+                  feature_norm="global", bc_warmup_steps=10_000, rcm_rule="mixed"),
 }
 
 # Per-agent differences within a scale: SF uses momentum SGD at the paper scale.

@@ -37,7 +37,6 @@ def evaluate_split(run_dir: str | Path, split: str, data_dir: str | Path, result
     which has no goals: the file is the leaderboard submission). `swap_instructions`: the
     control of altr.agents.controls, each instruction's text from another path of its house."""
     from altr.agents.controls import swapped_within_house
-
     from altr.data import DataDir, FeatureTable
     from altr.eval import evaluate_results_file
     from altr.training import torch_threads

@@ -46,8 +46,9 @@ def weights_digest(model_state: dict[str, torch.Tensor]) -> str:
     return h.hexdigest()
 
 
-def release_run(run_dir: str | Path, out_dir: str | Path, command: str) -> Path:
-    """Write the release of the finished run `run_dir` into `out_dir` (see the module docstring)."""
+def release_run(run_dir: str | Path, out_dir: str | Path, command: str, *, weights: bool = True) -> Path:
+    """Write the release of the finished run `run_dir` into `out_dir` (see the module
+    docstring); `weights=False` leaves out checkpoint.pt (a run reported, not released)."""
     run, out = Path(run_dir), Path(out_dir)
     result_path = run / RESULT_NAME
     if not result_path.is_file():
@@ -56,7 +57,8 @@ def release_run(run_dir: str | Path, out_dir: str | Path, command: str) -> Path:
     state = read_checkpoint(run, CHECKPOINT_FORMAT, "altr agent")
     config = {**state["config"], "data_dir": "", "out_dir": ""}
     out.mkdir(parents=True, exist_ok=True)
-    torch.save({k: state[k] for k in KEPT if k in state} | {"config": config}, out / "checkpoint.pt")
+    if weights:
+        torch.save({k: state[k] for k in KEPT if k in state} | {"config": config}, out / "checkpoint.pt")
     (out / CONFIG_NAME).write_text(json.dumps(config, indent=1))
     record = {"config_digest": config_digest(config), "weights_digest": weights_digest(state["model"]),
               "git_revision": result.get("git_revision"), "step": result.get("step"), "wall_s": result.get("wall_s"),
@@ -84,8 +86,8 @@ def write_index(folder: str | Path) -> Path:
     """README.md of `folder`: one row per release directory in it (sorted by name)."""
     folder = Path(folder)
     rows = ["| run | agent | val seen SR | val seen SPL | val unseen SR | val unseen SPL | val unseen PL (m) "
-            "| swapped-instruction SR | steps | wall (min) | trained at |",
-            "|---|---|---|---|---|---|---|---|---|---|---|"]
+            "| swapped-instruction SR | steps | wall (min) | trained at | weights |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for release in sorted(p.parent for p in folder.glob(f"*/{RELEASE_NAME}")):
         record = read_release(release)
         config = json.loads((release / CONFIG_NAME).read_text())
@@ -93,7 +95,8 @@ def write_index(folder: str | Path) -> Path:
         cells = [f"{metrics[f'{s}/{k}']:.1f}" if f"{s}/{k}" in metrics else "-" for s, k in ROW_KEYS]
         wall = f"{record['wall_s'] / 60:.0f}" if record.get("wall_s") else "-"
         rows.append(f"| [{release.name}]({release.name}/) | {config['agent']} | " + " | ".join(cells)
-                    + f" | {record.get('step', '-')} | {wall} | {str(record.get('git_revision') or '-')[:7]} |")
+                    + f" | {record.get('step', '-')} | {wall} | {str(record.get('git_revision') or '-')[:7]} | "
+                    + ("checkpoint.pt" if (release / "checkpoint.pt").is_file() else "-") + " |")
     commands = [f"- `{p.parent.name}`: `{read_release(p.parent)['command']}`"
                 for p in sorted(folder.glob(f"*/{RELEASE_NAME}"))]
     text = "\n".join([f"# {folder.name}", "",

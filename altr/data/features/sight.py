@@ -47,7 +47,12 @@ import numpy as np
 
 from altr.data.features.grounded import WordSpace, grounded_view_block, name_words
 from altr.data.features.objects import COMPRESSIONS, _parse_scan, read_room_index, read_room_labels
-from altr.data.features.store import CacheWriter, MemmapFeatureStore, features_cache_root, file_fingerprint
+from altr.data.features.store import (
+    CacheWriter,
+    MemmapFeatureStore,
+    features_cache_root,
+    file_fingerprint,
+)
 from altr.data.orientation import ELEVATION_STEP, HEADING_STEP, N_HEADINGS, N_VIEWS
 from altr.data.vocab import SPECIALS, Vocab
 
