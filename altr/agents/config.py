@@ -210,18 +210,18 @@ PRESETS: dict[str, dict[str, Any]] = {
                     bc_warmup_steps=100, bc_k_decay=0.999),
     # The real data on one CPU core per run: the sizes of pre-training's "real" preset (so its
     # encoders warm-start), line-of-sight features (one global scale), view dropout 0.1, 3,000
-    # steps of 32 episodes (about 7 epochs of the 14k train instructions). lr 1e-3 / 1e-4 rather
-    # than the paper's 1e-4 / 1e-5 (same 10x ratio): at 1e-4 an 800-step pilot stayed at the
-    # random agent's val-unseen SR (15-16%), at 1e-3 it rose to 23% within 450 steps. RCM
-    # learns by the "mixed" rule after 500 behaviour-cloning batches, SF by student forcing
-    # with a teacher-forced pass in every batch after 500 teacher-forced batches. Measured at
-    # seed 0 (docs/results/real-agents-line-of-sight/): RCM val seen SR 45.9, val unseen 39.5
-    # (imitation alone: 45.8 and 41.9: equal on val seen, the split that chooses); 25 min for
-    # RCM, 14 for imitation alone, with the other core busy.
+    # steps of 32 episodes (about 7 epochs of the 14k train instructions), lr halved every
+    # 1,000 steps. lr 1e-3 / 1e-4 rather than the paper's 1e-4 / 1e-5 (same 10x ratio): at 1e-4
+    # an 800-step pilot stayed at the random agent's val-unseen SR (15-16%), at 1e-3 it rose to
+    # 23% within 450 steps. RCM learns by the "mixed" rule after 500 behaviour-cloning batches,
+    # SF by student forcing with a teacher-forced pass in every batch after 500 teacher-forced
+    # batches. Chosen on val seen at seed 0 (docs/results/real-agents-line-of-sight/): RCM val
+    # seen SR 48.6 with the decay against 45.9 without it and 45.8 for imitation alone; 22 min
+    # a run with the other core busy.
     "real": dict(_SMALL, text_hidden=64, text_layers=2, text_out=128, visual_hidden=128, visual_layers=2,
                  attn_dim=64, proj_dim=64, batch_size=32, steps=3000, checkpoint_every=500, log_every=50,
                  eval_every=1000, feature_source="sight", feature_norm="global", view_dropout=0.1,
-                 bc_warmup_steps=500, rcm_rule="mixed", lr=1e-3, lr_pretrained=1e-4),
+                 bc_warmup_steps=500, rcm_rule="mixed", lr=1e-3, lr_pretrained=1e-4, lr_decay_every=1000),
     # The same recipe for 1,000 steps (about 2 epochs), so that every table of the paper fits
     # one `altr.reproduce --data-dir real --jobs 2` (scale real_quick) on this 2-core machine.
     # Behaviour cloning (teacher forcing for SF) for a fifth of the run.
