@@ -235,8 +235,12 @@ PRESETS: dict[str, dict[str, Any]] = {
                   feature_norm="global", bc_warmup_steps=10_000, rcm_rule="mixed"),
 }
 
-# Per-agent differences within a scale: SF uses momentum SGD at the paper scale.
+# Per-agent differences within a scale: SF uses momentum SGD at the paper scale. On the real
+# data SF keeps a constant rate and the step limit of 20: at seed 0 (val seen, the split that
+# chooses) SR / SPL 52.7 / 47.1, against 49.9 / 45.3 with Fried et al.'s limit of 10 moves
+# (which shortens val-unseen PL from 16.4 to 12.7 m); the decay was chosen on RCM alone.
 AGENT_PRESETS: dict[tuple[str, str], dict[str, Any]] = {
+    ("real", "sf"): dict(lr_decay_every=0),
     ("paper", "sf"): dict(optimizer="sgd", momentum=0.9),
 }
 
