@@ -417,3 +417,35 @@ def test_committed_releases_load_and_match_their_config_digest():
         model, cfg, _ = load_agent(release)
         assert config_digest(cfg.to_dict()) == record["config_digest"], release
         assert weights_digest(model.state_dict()) == record["weights_digest"], release
+
+
+def _stop_label_share(cfg) -> float:
+    """Share of STOP (column 0) among the supervised labels of one SF training step."""
+    import altr.agents.trainer as trainer
+
+    labels: list[torch.Tensor] = []
+    original = trainer.imitation_loss
+
+    def spy(logits, targets, mask):
+        labels.append(targets[mask])
+        return original(logits, targets, mask)
+
+    task = AgentTask(cfg, Distributed("cpu"))
+    task.build(None)
+    trainer.imitation_loss = spy
+    try:
+        task.train_step()
+    finally:
+        trainer.imitation_loss = original
+    every = torch.cat(labels)
+    return float((every == 0).float().mean())
+
+
+def test_the_follower_sees_stop_labels_in_every_batch(smoke_data_dir, tmp_path):
+    """Pure student forcing from a fresh policy almost never visits the goal, so STOP is
+    almost never its label and the follower learns never to stop; the teacher-forced pass
+    in every batch (sf_teacher_weight) gives each demonstration its STOP label."""
+    common = dict(agent="sf", bc_warmup_steps=0, batch_size=16, val_max_instructions=2)
+    pure = _stop_label_share(smoke_cfg(smoke_data_dir, tmp_path / "pure", sf_teacher_weight=0.0, **common))
+    ours = _stop_label_share(smoke_cfg(smoke_data_dir, tmp_path / "ours", **common))
+    assert pure < 0.02 and ours > 0.05, (pure, ours)  # measured: 0.0 and 0.087
