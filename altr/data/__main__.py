@@ -2,7 +2,7 @@
 
 python -m altr.data generate OUT_DIR [--size smoke|default|large] [--seed N]
 python -m altr.data check DATA_DIR [--source tsv|hdf5|objects] [--path FILE]
-python -m altr.data features DATA_DIR --source objects | tsv PATH | hdf5 PATH
+python -m altr.data features DATA_DIR --source sight | grounded | objects | tsv PATH | hdf5 PATH
 
 DATA_DIR (or `--data-dir DATA_DIR`) is a directory, `real` or `embedded:<smoke|default|large>`
 (see altr.data.locate).
@@ -34,14 +34,17 @@ def _check(args: argparse.Namespace) -> int:
     return 0 if report.ok else 1
 
 
+BUILT_FROM_THE_DATA_DIR = ("sight", "grounded", "objects")
+
+
 def _features(args: argparse.Namespace) -> int:
     from altr.data.dataset import DataDir
 
     source, path = args.source[0], (args.source[1] if len(args.source) > 1 else None)
-    if len(args.source) > 2 or (source == "objects") != (path is None):
-        print(
-            "error: use --source objects, --source tsv PATH or --source hdf5 PATH", file=sys.stderr
-        )
+    built_here = source in BUILT_FROM_THE_DATA_DIR
+    if len(args.source) > 2 or built_here != (path is None):
+        print("error: use --source sight, grounded or objects (built from the data dir), "
+              "--source tsv PATH or --source hdf5 PATH", file=sys.stderr)
         return 2
     options = {"workers": args.workers} if source == "objects" else {}
     started = time.perf_counter()
@@ -82,7 +85,7 @@ def main(argv: list[str] | None = None) -> int:
         nargs="+",
         required=True,
         metavar=("SOURCE", "PATH"),
-        help="objects | tsv PATH | hdf5 PATH",
+        help="sight | grounded | objects | tsv PATH | hdf5 PATH",
     )
     features.add_argument(
         "--workers", type=int, default=None, help="processes for --source objects"
