@@ -71,8 +71,9 @@ def step_seed(cfg: AgentConfig, step: int, rank: int) -> int:
 
 
 def rcm_phase(cfg: AgentConfig, step: int, pg_done: int, bc_since_pg: int) -> str:
-    """"bc" or "pg" for step `step` (0-based) of RCM, given the policy-gradient batches done
-    and the behaviour-cloning batches since the last one (see AgentConfig's docstring)."""
+    """"bc", "pg" or "mixed" (imitation and policy gradient in one batch) for step `step`
+    (0-based) of RCM under `cfg.rcm_rule`, given the policy-gradient batches done and the
+    behaviour-cloning batches since the last one (see AgentConfig's docstring)."""
     if step < cfg.bc_warmup_steps or cfg.rcm_rule == "imitation":
         return "bc"
     if cfg.rcm_rule == "mixed":
@@ -268,7 +269,9 @@ class AgentTask(TrainingTask):
         else:
             phase = rcm_phase(cfg, self.step, self.pg_done, self.bc_since_pg)
         imitation = None
-        if phase == "mixed" or (phase == "sf" and cfg.sf_teacher_weight > 0):  # the teacher-forced pass first, then the sampled one (its env state is kept)
+        # The teacher-forced pass first, then the sampled one, whose environment state (rewards,
+        # success) the step reports.
+        if phase == "mixed" or (phase == "sf" and cfg.sf_teacher_weight > 0):
             imitation = rollout(self.model, env, episodes, tokens, lengths, "teacher", generator=generator)
         mode = "teacher" if phase == "bc" else "sample"
         record = rollout(self.model, env, episodes, tokens, lengths, mode, generator=generator)
