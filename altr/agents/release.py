@@ -82,6 +82,13 @@ ROW_KEYS = (("val_seen", "SR"), ("val_seen", "SPL"), ("val_unseen", "SR"), ("val
             ("val_unseen", "PL"), ("val_unseen", "swapped_SR"))
 
 
+def short_revision(revision: str | None) -> str:
+    """"1234567" of a revision, "1234567+dirty" for a tree with local changes."""
+    if not revision:
+        return "-"
+    return revision[:7] + ("+dirty" if revision.endswith("+dirty") else "")
+
+
 def write_index(folder: str | Path) -> Path:
     """README.md of `folder`: one row per release directory in it (sorted by name)."""
     folder = Path(folder)
@@ -95,7 +102,7 @@ def write_index(folder: str | Path) -> Path:
         cells = [f"{metrics[f'{s}/{k}']:.1f}" if f"{s}/{k}" in metrics else "-" for s, k in ROW_KEYS]
         wall = f"{record['wall_s'] / 60:.0f}" if record.get("wall_s") else "-"
         rows.append(f"| [{release.name}]({release.name}/) | {config['agent']} | " + " | ".join(cells)
-                    + f" | {record.get('step', '-')} | {wall} | {str(record.get('git_revision') or '-')[:7]} | "
+                    + f" | {record.get('step', '-')} | {wall} | {short_revision(record.get('git_revision'))} | "
                     + ("checkpoint.pt" if (release / "checkpoint.pt").is_file() else "-") + " |")
     commands = [f"- `{p.parent.name}`: `{read_release(p.parent)['command']}`"
                 for p in sorted(folder.glob(f"*/{RELEASE_NAME}"))]
