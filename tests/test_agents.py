@@ -407,7 +407,8 @@ def test_committed_releases_load_and_match_their_config_digest():
     from pathlib import Path
 
     from altr.agents.evaluate import load_agent
-    from altr.agents.release import config_digest, read_release, weights_digest
+    from altr.agents.release import config_digest, read_release
+    from altr.training.checkpoint import state_digest
 
     releases = sorted(p.parent for p in (Path(__file__).parent.parent / "docs" / "results").glob("*/*/checkpoint.pt")
                       if (p.parent / "release.json").is_file())
@@ -416,7 +417,7 @@ def test_committed_releases_load_and_match_their_config_digest():
         record = read_release(release)
         model, cfg, _ = load_agent(release)
         assert config_digest(cfg.to_dict()) == record["config_digest"], release
-        assert weights_digest(model.state_dict()) == record["weights_digest"], release
+        assert state_digest(model.state_dict()) == record["weights_digest"], release
 
 
 def _stop_label_share(cfg) -> float:

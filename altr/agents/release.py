@@ -26,6 +26,7 @@ import torch
 from altr.agents.config import NON_SEMANTIC, AgentConfig
 from altr.agents.trainer import CHECKPOINT_FORMAT, RESULT_NAME, results_file_name
 from altr.training import read_checkpoint
+from altr.training.checkpoint import state_digest
 
 RELEASE_NAME = "release.json"
 CONFIG_NAME = "config.json"
@@ -36,14 +37,6 @@ def config_digest(config: dict[str, Any]) -> str:
     """sha256 of the config fields that change the result (NON_SEMANTIC ones left out)."""
     fields = {k: v for k, v in AgentConfig.from_dict(config).to_dict().items() if k not in NON_SEMANTIC}
     return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()
-
-
-def weights_digest(model_state: dict[str, torch.Tensor]) -> str:
-    h = hashlib.sha256()
-    for name, value in model_state.items():
-        h.update(name.encode())
-        h.update(value.detach().cpu().contiguous().numpy().tobytes())
-    return h.hexdigest()
 
 
 def release_run(run_dir: str | Path, out_dir: str | Path, command: str, *, weights: bool = True) -> Path:
@@ -60,7 +53,7 @@ def release_run(run_dir: str | Path, out_dir: str | Path, command: str, *, weigh
     if weights:
         torch.save({k: state[k] for k in KEPT if k in state} | {"config": config}, out / "checkpoint.pt")
     (out / CONFIG_NAME).write_text(json.dumps(config, indent=1))
-    record = {"config_digest": config_digest(config), "weights_digest": weights_digest(state["model"]),
+    record = {"config_digest": config_digest(config), "weights_digest": state_digest(state["model"]),
               "git_revision": result.get("git_revision"), "step": result.get("step"), "wall_s": result.get("wall_s"),
               "command": command, "val_metrics": result.get("val_metrics", {})}
     (out / RELEASE_NAME).write_text(json.dumps(record, indent=1))

@@ -48,8 +48,13 @@ def config_differences(saved: Mapping[str, Any], current: Mapping[str, Any],
 
 def weights_digest(model: torch.nn.Module) -> str:
     """sha256 of every parameter and buffer, in state-dict order (bitwise identity)."""
+    return state_digest(model.state_dict())
+
+
+def state_digest(state: Mapping[str, torch.Tensor]) -> str:
+    """sha256 of a state dict's tensors, in its order (a saved model's, without building it)."""
     h = hashlib.sha256()
-    for name, value in model.state_dict().items():
+    for name, value in state.items():
         h.update(name.encode())
         h.update(value.detach().cpu().contiguous().numpy().tobytes())
     return h.hexdigest()

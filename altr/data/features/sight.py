@@ -45,7 +45,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from altr.data.features.grounded import WordSpace, grounded_view_block, name_words
+from altr.data.features.grounded import (
+    GroundedFeatureConfig,
+    WordSpace,
+    grounded_view_block,
+    name_words,
+)
 from altr.data.features.objects import COMPRESSIONS, _parse_scan, read_room_index, read_room_labels
 from altr.data.features.store import (
     CacheWriter,
@@ -66,18 +71,11 @@ SURROUNDINGS_SCALE = 1.0 / N_HEADINGS  # a viewpoint's 36 object rows summed ~ t
 
 
 @dataclass(frozen=True)
-class SightFeatureConfig:
-    compress: str = "sqrt"  # a key of altr.data.features.objects.COMPRESSIONS
-    dim: int = 300  # word-vector size of the source
-    components: int = 64  # principal axes of the names' word space kept (0 = all `dim`)
+class SightFeatureConfig(GroundedFeatureConfig):
+    """The options of `grounded` (compression, word-vector size, principal axes kept), with a
+    smaller word space: four blocks per view instead of two."""
 
-    def __post_init__(self) -> None:
-        if self.compress not in COMPRESSIONS:
-            raise ValueError(f"compress must be one of {sorted(COMPRESSIONS)}, got {self.compress!r}")
-        if self.dim < 1:
-            raise ValueError(f"dim must be >= 1, got {self.dim}")
-        if not 0 <= self.components <= self.dim:
-            raise ValueError(f"components must be in 0..{self.dim}, got {self.components}")
+    components: int = 64
 
 
 @dataclass(frozen=True)
