@@ -1,4 +1,5 @@
 """python -m altr.agents train --agent sf|rcm --warm-start none|language|visual|both [--pretrained RUN_DIR]
+    [--recipe split-lr|paper|same-lr|freeze-then-tune|with-projections]
 --scale S --data-dir D --out RUN [--steps N] [--seed S] [--device cpu|cuda] [--set key=value ...]
 
 python -m altr.agents evaluate RUN --split val_seen|val_unseen|test --data-dir D --results FILE
@@ -18,7 +19,7 @@ import json
 import os
 import sys
 
-from altr.agents.config import AGENTS, PRESETS, WARM_STARTS, AgentConfig
+from altr.agents.config import AGENTS, PRESETS, WARM_RECIPES, WARM_STARTS, AgentConfig
 from altr.data.locate import DATA_DIR_HELP, data_dir_argument, resolve_data_dir
 
 
@@ -38,7 +39,7 @@ def _train(args, parser) -> int:
         if not sep:
             parser.error(f"--set expects KEY=VALUE, got {item!r}")
         overrides[key] = _parse_value(value)
-    named = {"agent": args.agent, "warm_start": args.warm_start, "pretrained": args.pretrained,
+    named = {"agent": args.agent, "warm_start": args.warm_start, "pretrained": args.pretrained, "warm_recipe": args.recipe,
              "data_dir": str(resolve_data_dir(args.data_dir)), "out_dir": args.out, "steps": args.steps,
              "seed": args.seed, "device": args.device}
     overrides.update({k: v for k, v in named.items() if v is not None})
@@ -75,6 +76,8 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("--agent", choices=AGENTS, required=True)
     t.add_argument("--warm-start", choices=WARM_STARTS, default="none")
     t.add_argument("--pretrained", help="pre-training run directory (its encoders/) for --warm-start")
+    t.add_argument("--recipe", choices=WARM_RECIPES,
+                   help="how a warm-started agent trains, relative to the scale's cold rate (default split-lr)")
     t.add_argument("--scale", choices=sorted(PRESETS))
     t.add_argument("--config", help="JSON file of AgentConfig fields (unknown keys are an error)")
     t.add_argument("--data-dir", type=data_dir_argument, required=True, help=DATA_DIR_HELP)

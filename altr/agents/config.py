@@ -35,6 +35,18 @@ Choices the paper leaves open (Sec. 5.2 / 6.1), stated once here:
   the warm-started encoders (the paper: 1e-4 without pre-training, 1e-5 with; we read
   "1e-5 if warm-started" as applying to the pre-trained parts, the new layers keeping 1e-4).
   Decay by `lr_decay` every `lr_decay_every` steps (paper: 0.5 every 0.2 M steps; 0 = never).
+- Warm-start recipes (`warm_recipe`, applied by `AgentConfig.preset` from the cold rate `lr`
+  of the scale; fields given explicitly win):
+  - "split-lr" (the default): new layers at `lr`, the warm-started encoders at `lr` / 10;
+  - "paper": the whole warm-started agent at `lr` / 10, the paper's 1e-5 against its cold
+    agent's 1e-4 (Sec. 6.1);
+  - "same-lr": every parameter at `lr`;
+  - "freeze-then-tune": the encoders frozen for the first third of the run, then at `lr` / 10
+    (PRESS and PREVALENT freeze their pre-trained encoders first);
+  - "with-projections": "split-lr", and the navigator's text-attention query starts from
+    the pre-trained CMA projections (`warm_projections`, see altr.agents.warm_start).
+  `frozen_encoder_steps` also serves the frozen-encoder probe: the encoders (pre-trained or
+  randomly initialised) stay frozen for the whole run and only the navigator's layers learn.
 - When an encoder is warm-started its sizes (and, for the visual encoder, its feature
   normalisation and move input) come from the pre-training run's encoders.json, not from
   this config; the vocabulary too, for the language encoder.
@@ -59,6 +71,7 @@ WARM_STARTS = ("none", "language", "visual", "both")
 OPTIMIZERS = ("sgd", "adam")
 MOVE_INPUTS = ("previous", "next", "none")
 RCM_RULES = ("interleaved", "mixed", "imitation")
+WARM_RECIPES = ("split-lr", "paper", "same-lr", "freeze-then-tune", "with-projections")
 TEXT_INPUTS = ("instruction", "none")
 NON_SEMANTIC = ("progress", "resume", "out_dir", "data_dir", "pretrained")
 
@@ -68,6 +81,9 @@ class AgentConfig:
     agent: str = "rcm"
     warm_start: str = "none"
     pretrained: str = ""  # a pre-training run directory (its encoders/) or an encoders directory
+    warm_recipe: str = "split-lr"  # how a warm-started agent trains (WARM_RECIPES, module docstring)
+    warm_projections: bool = False  # the text-attention query from the pre-trained CMA projections
+    frozen_encoder_steps: int = 0  # the language and visual encoders get no update before this step
     data_dir: str = ""
     out_dir: str = ""
     scale: str = "default"
@@ -132,7 +148,8 @@ class AgentConfig:
 
     # Fields added after runs were cached: the run cache keys them only when they differ from
     # their default, so adding one does not retrain every cached run (paper_tables.run_cache).
-    KEYED_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("train_data",)
+    KEYED_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("train_data", "warm_recipe", "warm_projections",
+                                                      "frozen_encoder_steps")
 
     def __post_init__(self) -> None:
         for name in ("val_splits", "train_data"):
@@ -142,12 +159,20 @@ class AgentConfig:
             setattr(self, name, tuple(value))
         if not self.train_data:
             raise ValueError("AgentConfig.train_data: name at least one split or file")
-        for name, allowed in (("agent", AGENTS), ("warm_start", WARM_STARTS), ("optimizer", OPTIMIZERS),
+        for name, allowed in (("agent", AGENTS), ("warm_start", WARM_STARTS), ("warm_recipe", WARM_RECIPES), ("optimizer", OPTIMIZERS),
                               ("move_input", MOVE_INPUTS), ("rcm_rule", RCM_RULES), ("text_input", TEXT_INPUTS), ("feature_norm", ("per_dim", "global", "none"))):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"AgentConfig.{name} must be one of {allowed}, got {getattr(self, name)!r}")
         if self.warm_start != "none" and not self.pretrained:
             raise ValueError(f"AgentConfig: warm_start={self.warm_start!r} needs `pretrained` (a pre-training run)")
+        if self.warm_start == "none" and self.warm_recipe != "split-lr":
+            raise ValueError(f"AgentConfig: warm_recipe={self.warm_recipe!r} is a recipe for a warm-started agent "
+                             "(set warm_start); a cold agent's rate is `lr`")
+        if self.warm_projections and self.warm_start != "both":
+            raise ValueError("AgentConfig: warm_projections pairs the pre-trained language and visual encoders "
+                             f"through their CMA projections; it needs warm_start='both', got {self.warm_start!r}")
+        if self.frozen_encoder_steps < 0:
+            raise ValueError(f"AgentConfig.frozen_encoder_steps must be >= 0, got {self.frozen_encoder_steps}")
         for name in ("batch_size", "steps", "max_steps", "log_every", "checkpoint_every"):
             if getattr(self, name) < 1:
                 raise ValueError(f"AgentConfig.{name} must be at least 1, got {getattr(self, name)}")
@@ -186,8 +211,22 @@ class AgentConfig:
         if scale not in PRESETS:
             raise ValueError(f"unknown scale {scale!r}; choose from {sorted(PRESETS)}")
         agent = overrides.get("agent", "rcm")
-        return cls.from_dict({**PRESETS[scale], **AGENT_PRESETS.get((scale, agent), {}), "scale": scale,
-                              **overrides})
+        merged = {**PRESETS[scale], **AGENT_PRESETS.get((scale, agent), {}), "scale": scale, **overrides}
+        recipe = recipe_fields(merged.get("warm_recipe", "split-lr"), float(merged.get("lr", cls.lr)),
+                               int(merged.get("steps", cls.steps)))
+        return cls.from_dict({**merged, **{k: v for k, v in recipe.items() if k not in overrides}})
+
+
+def recipe_fields(recipe: str, lr: float, steps: int) -> dict[str, Any]:
+    """The fields a warm-start recipe sets, given the cold agent's rate `lr` and the run's
+    length (module docstring)."""
+    if recipe not in WARM_RECIPES:
+        raise ValueError(f"AgentConfig.warm_recipe must be one of {WARM_RECIPES}, got {recipe!r}")
+    return {"split-lr": dict(lr_pretrained=lr / 10),
+            "paper": dict(lr=lr / 10, lr_pretrained=lr / 10),
+            "same-lr": dict(lr_pretrained=lr),
+            "freeze-then-tune": dict(lr_pretrained=lr / 10, frozen_encoder_steps=steps // 3),
+            "with-projections": dict(lr_pretrained=lr / 10, warm_projections=True)}[recipe]
 
 
 _SMALL = dict(embed_dim=300, text_hidden=64, text_layers=1, text_out=64, visual_hidden=64, visual_layers=1,

@@ -29,6 +29,7 @@ from altr.agents.env import Episode, PanoramicEnv
 from altr.agents.losses import discounted_returns, imitation_loss, reinforce_losses
 from altr.agents.navigator import Navigator, NavigatorConfig
 from altr.agents.rollout import Rollout, rollout
+from altr.agents.warm_start import encoder_parameters, load_projections
 from altr.data.orientation import MOVE_DIM
 from altr.models import LanguageEncoderConfig, VisualEncoderConfig, load_encoders
 from altr.training import Distributed, LoopSpec, TrainingTask, run_loop, torch_threads
@@ -190,6 +191,7 @@ class AgentTask(TrainingTask):
             self.epoch, self.next_batch = saved["epoch"], saved["next_batch"]
             self.pg_done, self.bc_since_pg = saved["pg_done"], saved["bc_since_pg"]
         self.model, self.optimizer, self.scheduler, self.vocab = model, optimizer, scheduler, vocab
+        self.encoder_params = [p for p in encoder_parameters(model) if p.requires_grad]
         # Not wrapped in DistributedDataParallel: a rollout is many forward calls of parts of
         # the model, so gradients are averaged over ranks by hand after backward. Every rank
         # builds the same initial weights (same seed), which the loop's digest check confirms.
@@ -222,6 +224,8 @@ class AgentTask(TrainingTask):
                 model.language.load_state_dict(warm.language.state_dict(), strict=True)
             if cfg.warm_visual():
                 model.visual.load_state_dict(warm.visual.state_dict(), strict=True)
+            if cfg.warm_projections:
+                load_projections(model, cfg.pretrained)
         if not cfg.warm_visual():
             norm = feature_normalisation(table, data.world, sorted({i.scan for i in self.train_instr}), cfg.feature_norm)
             if norm is not None:
@@ -257,6 +261,11 @@ class AgentTask(TrainingTask):
         cfg = self.cfg
         t0 = time.perf_counter()
         instr = self._batch()
+        # Frozen encoders take no gradient (so the backward pass stops at them, and Adam and the
+        # clip leave them alone); the check each step is what makes a resumed run agree.
+        frozen = self.step < cfg.frozen_encoder_steps
+        for p in self.encoder_params:
+            p.requires_grad_(not frozen)
         seed = step_seed(cfg, self.step, self.dist.rank)
         torch.manual_seed(seed)
         generator = torch.Generator().manual_seed(seed)
