@@ -62,6 +62,7 @@ from paper_tables.common import (
     atomic_write_text,
     augmented_argument,
     environment,
+    features_spec,
     markdown_table,
     render_markdown,
     resolve_device,
@@ -126,7 +127,8 @@ def parse_args(argv: Sequence[str] | None) -> tuple[TableOptions, list[str], int
                            cache_dir=(args.cache or out / "runs").resolve(),
                            scale=scale_argument(args.scale, args.data_dir),
                            seed=args.seed, device=resolve_device(args.device),
-                           fresh=args.fresh, seeds=args.seeds, augmented=augmented_argument(args.augmented))
+                           fresh=args.fresh, seeds=args.seeds, augmented=augmented_argument(args.augmented),
+                           features=features_spec(args.features))
     return options, tables, args.jobs
 
 

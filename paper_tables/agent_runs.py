@@ -63,7 +63,7 @@ def agent_config(options: TableOptions, agent: str, warm_start: str, pretrained:
     return AgentConfig.preset(agent_scale(options), agent=agent, warm_start=warm_start,
                               pretrained=str(pretrained.run_dir) if pretrained else "",
                               data_dir=str(options.data_dir), out_dir=str(options.cache_dir / "pending"),
-                              seed=seed, device=options.device, **overrides)
+                              seed=seed, device=options.device, **{**options.feature_overrides(), **overrides})
 
 
 @dataclasses.dataclass(frozen=True)

@@ -59,7 +59,7 @@ def speaker_request(options: TableOptions) -> tuple[Any, str]:
 
     cfg = SpeakerConfig.preset(speaker_scale(options), data_dir=str(options.data_dir),
                                out_dir=str(options.cache_dir / "pending"), seed=options.seed,
-                               device=options.device)
+                               device=options.device, **options.feature_overrides())
     return cfg, f"speaker/seed{options.seed}"
 
 

@@ -28,13 +28,15 @@ from altr.data.locate import (
 )
 from altr.paths import REPO_ROOT
 from altr.training import resolve_device as resolve_device  # noqa: F401
+from altr.training.launcher import FEATURES_HELP, default_scale, features_argument
 from altr.training.provenance import environment as run_environment
 from altr.training.provenance import git_revision as git_revision  # noqa: F401  (run_cache's)
 
 RESULTS_DIR = REPO_ROOT / "results"
 SPLITS = ("val_seen", "val_unseen")
 DEFAULT_DATA_DIR = "embedded:default"
-# --scale when none is given on data that is not a generated world (the real R2R data).
+# --scale when none is given on data that is not a generated world (the real R2R data);
+# the rule itself is altr.training.launcher.default_scale.
 REAL_DATA_SCALE = "real_quick"
 
 
@@ -51,6 +53,13 @@ class TableOptions:
     fresh: bool = False  # retrain even when the run cache holds a matching run
     seeds: tuple[int, ...] = ()  # tables that judge claims over seeds train each row per seed
     augmented: Path | None = None  # the user's augmented R2R file, instead of our speaker's
+    features: str = ""  # --features SOURCE[:PATH] for every stage ("" = each preset's own)
+
+    def feature_overrides(self) -> dict[str, str]:
+        """The feature fields every stage's config takes from --features (none when not given)."""
+        from altr.training.launcher import feature_fields
+
+        return feature_fields(self.features) if self.features else {}
 
     def all_seeds(self) -> tuple[int, ...]:
         """The seeds a table trains each row with: `seeds`, or just `seed`."""
@@ -65,6 +74,8 @@ def add_common_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scale", default=None, choices=tuple(PRESETS),
                         help="budget of every stage (default: 'default' on a generated world, "
                              f"'{REAL_DATA_SCALE}' on other data: the whole paper in 2.5 hours on 2 cores)")
+    parser.add_argument("--features", type=features_argument, metavar="SOURCE[:PATH]",
+                        help=f"{FEATURES_HELP}; every stage (default: each scale's own)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--seeds", type=parse_seeds, default=(),
                         help="comma-separated seeds: Tables 1 and 3 pre-train every row once per seed, "
@@ -98,15 +109,25 @@ def parse_table_options(argv: Sequence[str] | None, table: str, module: str,
         fresh=args.fresh,
         seeds=args.seeds,
         augmented=augmented_argument(args.augmented),
+        features=features_spec(args.features),
     )
 
 
 def scale_argument(scale: str | None, data_dir: str) -> str:
-    """--scale, else the default of the data named by --data-dir: "default" for a generated
-    world (`embedded:<size>`), REAL_DATA_SCALE for any other data."""
+    """--scale, else the default of the data named by --data-dir (altr.training.launcher's one
+    rule: "default" for a generated world, REAL_DATA_SCALE for any other data)."""
     if scale is not None:
         return scale
-    return "default" if str(data_dir).startswith(EMBEDDED_PREFIX) else REAL_DATA_SCALE
+    if str(data_dir).startswith(EMBEDDED_PREFIX):
+        return "default"
+    return default_scale(resolve_data_dir(data_dir))
+
+
+def features_spec(fields: dict[str, str] | None) -> str:
+    """The --features fields back as their spec ("" when not given), paths absolute."""
+    if not fields:
+        return ""
+    return fields["feature_source"] + (f":{fields['feature_path']}" if fields["feature_path"] else "")
 
 
 def augmented_argument(path: Path | None) -> Path | None:

@@ -31,6 +31,7 @@ from paper_tables.common import (
     TableOptions,
     TableResult,
     add_common_arguments,
+    features_spec,
     resolve_data_dir,
     resolve_device,
     scale_argument,
@@ -249,7 +250,8 @@ def main(argv: Sequence[str] | None = None) -> TableResult:
                            out=(args.out or RESULTS_DIR / NAME).resolve(),
                            cache_dir=(args.cache or RESULTS_DIR / "runs").resolve(),
                            scale=scale_argument(args.scale, args.data_dir), seed=args.seed,
-                           device=resolve_device(args.device), fresh=args.fresh)
+                           device=resolve_device(args.device), fresh=args.fresh,
+                           features=features_spec(args.features))
     given = None if args.all_run is None else {"all": args.all_run, "ps": args.ps_run}
     result = run(options, RunCache(options.cache_dir, fresh=options.fresh), split=args.split,
                  index=args.index, n_pairs=args.n_pairs, checkpoints=given)

@@ -413,7 +413,7 @@ def pretrain_config(options: TableOptions, tasks: Sequence[str], negatives: Sequ
     return PretrainConfig.preset(options.scale, data_dir=str(options.data_dir),
                                  out_dir=str(options.cache_dir / "pending"), tasks=tuple(tasks),
                                  negatives=tuple(negatives), seed=options.seed,
-                                 device=options.device, **overrides)
+                                 device=options.device, **{**options.feature_overrides(), **overrides})
 
 
 def run_entry(record: RunRecord) -> dict[str, Any]:

@@ -1,6 +1,7 @@
 """python -m altr.agents train --agent sf|rcm --warm-start none|language|visual|both [--pretrained RUN_DIR]
     [--recipe split-lr|paper|same-lr|freeze-then-tune|with-projections]
---scale S --data-dir D --out RUN [--steps N] [--seed S] [--device cpu|cuda] [--set key=value ...]
+--scale S --data-dir D --out RUN [--features SOURCE[:PATH]] [--steps N] [--seed S] [--device cpu|cuda]
+    [--threads T] [--set key=value ...]
 
 python -m altr.agents evaluate RUN --split val_seen|val_unseen|test --data-dir D --results FILE
     [--swap-instructions]
@@ -21,34 +22,14 @@ import sys
 
 from altr.agents.config import AGENTS, PRESETS, WARM_RECIPES, WARM_STARTS, AgentConfig
 from altr.data.locate import DATA_DIR_HELP, data_dir_argument, resolve_data_dir
-
-
-def _parse_value(text: str):
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError:
-        return text
+from altr.training.launcher import add_run_arguments, config_from_arguments
 
 
 def _train(args, parser) -> int:
     from altr.agents.trainer import train
 
-    overrides: dict = {}
-    for item in args.set:
-        key, sep, value = item.partition("=")
-        if not sep:
-            parser.error(f"--set expects KEY=VALUE, got {item!r}")
-        overrides[key] = _parse_value(value)
-    named = {"agent": args.agent, "warm_start": args.warm_start, "pretrained": args.pretrained, "warm_recipe": args.recipe,
-             "data_dir": str(resolve_data_dir(args.data_dir)), "out_dir": args.out, "steps": args.steps,
-             "seed": args.seed, "device": args.device}
-    overrides.update({k: v for k, v in named.items() if v is not None})
-    if args.config:
-        if args.scale:
-            parser.error("give either --config or --scale")
-        cfg = AgentConfig.from_dict({**AgentConfig.from_json(args.config).to_dict(), **overrides})
-    else:
-        cfg = AgentConfig.preset(args.scale or "default", **overrides)
+    cfg = config_from_arguments(AgentConfig, args, parser, agent=args.agent, warm_start=args.warm_start,
+                                pretrained=args.pretrained, warm_recipe=args.recipe)
     result = train(cfg)
     if int(os.environ.get("RANK", "0")) == 0:
         print(json.dumps({"out_dir": str(result.out_dir), "val_metrics": result.val_metrics,
@@ -78,14 +59,7 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("--pretrained", help="pre-training run directory (its encoders/) for --warm-start")
     t.add_argument("--recipe", choices=WARM_RECIPES,
                    help="how a warm-started agent trains, relative to the scale's cold rate (default split-lr)")
-    t.add_argument("--scale", choices=sorted(PRESETS))
-    t.add_argument("--config", help="JSON file of AgentConfig fields (unknown keys are an error)")
-    t.add_argument("--data-dir", type=data_dir_argument, required=True, help=DATA_DIR_HELP)
-    t.add_argument("--out", required=True)
-    t.add_argument("--steps", type=int)
-    t.add_argument("--seed", type=int)
-    t.add_argument("--device")
-    t.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="any other field")
+    add_run_arguments(t, PRESETS, "AgentConfig")
     e = sub.add_parser("evaluate", help="greedy decoding of a split into an official results file")
     e.add_argument("run", help="the agent run directory (its checkpoint.pt)")
     e.add_argument("--split", required=True)

@@ -1,4 +1,5 @@
-"""python -m altr.speaker train --scale S --data-dir D --out RUN [--steps N] [--seed S] [--device cpu|cuda|auto]
+"""python -m altr.speaker train --scale S --data-dir D --out RUN [--features SOURCE[:PATH]] [--steps N] [--seed S]
+[--device cpu|cuda|auto] [--threads T]
 [--set key=value ...]
 
 python -m altr.speaker evaluate RUN --split val_seen|val_unseen --data-dir D [--beam K]
@@ -20,33 +21,13 @@ import sys
 
 from altr.data.locate import DATA_DIR_HELP, data_dir_argument, resolve_data_dir
 from altr.speaker.config import PRESETS, SPLITS, SpeakerConfig
-
-
-def _parse_value(text: str):
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError:
-        return text
+from altr.training.launcher import add_run_arguments, config_from_arguments
 
 
 def _train(args, parser) -> int:
     from altr.speaker.trainer import train
 
-    overrides: dict = {}
-    for item in args.set:
-        key, sep, value = item.partition("=")
-        if not sep:
-            parser.error(f"--set expects KEY=VALUE, got {item!r}")
-        overrides[key] = _parse_value(value)
-    named = {"data_dir": str(resolve_data_dir(args.data_dir)), "out_dir": args.out, "steps": args.steps,
-             "seed": args.seed, "device": args.device}
-    overrides.update({k: v for k, v in named.items() if v is not None})
-    if args.config:
-        if args.scale:
-            parser.error("give either --config or --scale")
-        cfg = SpeakerConfig.from_dict({**SpeakerConfig.from_json(args.config).to_dict(), **overrides})
-    else:
-        cfg = SpeakerConfig.preset(args.scale or "default", **overrides)
+    cfg = config_from_arguments(SpeakerConfig, args, parser)
     result = train(cfg)
     if int(os.environ.get("RANK", "0")) == 0:
         print(json.dumps({"out_dir": str(result.out_dir), "val_metrics": result.val_metrics,
@@ -78,14 +59,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m altr.speaker", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
     t = sub.add_parser("train", help="train a speaker (teacher forcing) and validate its BLEU-4")
-    t.add_argument("--scale", choices=sorted(PRESETS))
-    t.add_argument("--config", help="JSON file of SpeakerConfig fields (unknown keys are an error)")
-    t.add_argument("--data-dir", type=data_dir_argument, required=True, help=DATA_DIR_HELP)
-    t.add_argument("--out", required=True)
-    t.add_argument("--steps", type=int)
-    t.add_argument("--seed", type=int)
-    t.add_argument("--device", help="cpu, cuda, cuda:N or auto (CUDA when available)")
-    t.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="any other SpeakerConfig field")
+    add_run_arguments(t, PRESETS, "SpeakerConfig")
     e = sub.add_parser("evaluate", help="BLEU-4 of a trained speaker on a validation split, beside the baseline")
     e.add_argument("run", help="the speaker run directory (its checkpoint.pt)")
     e.add_argument("--split", required=True, choices=SPLITS)
