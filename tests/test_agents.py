@@ -323,7 +323,7 @@ def test_train_command_runs_and_refuses_bad_arguments(smoke_data_dir, tmp_path, 
     assert "needs --pretrained" in capsys.readouterr().err
     assert main(["train", "--agent", "sf", "--scale", "smoke", "--data-dir", str(smoke_data_dir), "--out",
                  str(tmp_path / "x"), "--set", "no_such_key=1"]) == 2
-    assert "unknown AgentConfig keys" in capsys.readouterr().err
+    assert "AgentConfig: unknown key(s)" in capsys.readouterr().err
 
 
 def test_train_data_adds_instruction_files_and_is_keyed_only_when_set(smoke_data_dir, tmp_path):

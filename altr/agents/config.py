@@ -59,12 +59,10 @@ hundred steps a test can afford), small towers, few steps.
 
 from __future__ import annotations
 
-import dataclasses
-from dataclasses import dataclass, fields
-from pathlib import Path
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from altr.config_file import read_config_object
+from altr.training.config import RunConfig
 
 AGENTS = ("sf", "rcm")
 WARM_STARTS = ("none", "language", "visual", "both")
@@ -73,11 +71,10 @@ MOVE_INPUTS = ("previous", "next", "none")
 RCM_RULES = ("interleaved", "mixed", "imitation")
 WARM_RECIPES = ("split-lr", "paper", "same-lr", "freeze-then-tune", "with-projections")
 TEXT_INPUTS = ("instruction", "none")
-NON_SEMANTIC = ("progress", "resume", "out_dir", "data_dir", "pretrained")
 
 
 @dataclass
-class AgentConfig:
+class AgentConfig(RunConfig):
     agent: str = "rcm"
     warm_start: str = "none"
     pretrained: str = ""  # a pre-training run directory (its encoders/) or an encoders directory
@@ -150,6 +147,9 @@ class AgentConfig:
     # their default, so adding one does not retrain every cached run (paper_tables.run_cache).
     KEYED_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("train_data", "warm_recipe", "warm_projections",
                                                       "frozen_encoder_steps")
+    # Added after runs were released: a released run's config digest must not change.
+    DIGEST_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("warm_recipe", "warm_projections", "frozen_encoder_steps")
+    NON_SEMANTIC: ClassVar[tuple[str, ...]] = ("progress", "resume", "out_dir", "data_dir", "pretrained")
 
     def __post_init__(self) -> None:
         for name in ("val_splits", "train_data"):
@@ -187,34 +187,18 @@ class AgentConfig:
     def warm_visual(self) -> bool:
         return self.warm_start in ("visual", "both")
 
-    def to_dict(self) -> dict[str, Any]:
-        out = dataclasses.asdict(self)
-        out["val_splits"] = list(self.val_splits)
-        out["train_data"] = list(self.train_data)
-        return out
-
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> AgentConfig:
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise ValueError(f"unknown AgentConfig keys: {unknown}")
-        return cls(**data)
-
-    @classmethod
-    def from_json(cls, path: str | Path) -> AgentConfig:
-        data = read_config_object(path)
-        return cls.from_dict(data)
-
-    @classmethod
-    def preset(cls, scale: str, **overrides: Any) -> AgentConfig:
-        if scale not in PRESETS:
-            raise ValueError(f"unknown scale {scale!r}; choose from {sorted(PRESETS)}")
+    def preset_fields(cls, scale: str, overrides: dict[str, Any]) -> dict[str, Any]:
+        """The scale's fields, the agent's within it, then the warm-start recipe's (computed
+        from the cold rate and the run length after `overrides`; fields given explicitly win)."""
         agent = overrides.get("agent", "rcm")
-        merged = {**PRESETS[scale], **AGENT_PRESETS.get((scale, agent), {}), "scale": scale, **overrides}
+        merged = {**PRESETS[scale], **AGENT_PRESETS.get((scale, agent), {}), **overrides}
         recipe = recipe_fields(merged.get("warm_recipe", "split-lr"), float(merged.get("lr", cls.lr)),
                                int(merged.get("steps", cls.steps)))
-        return cls.from_dict({**merged, **{k: v for k, v in recipe.items() if k not in overrides}})
+        return {**PRESETS[scale], **AGENT_PRESETS.get((scale, agent), {}), **recipe}
+
+
+NON_SEMANTIC = AgentConfig.NON_SEMANTIC
 
 
 def recipe_fields(recipe: str, lr: float, steps: int) -> dict[str, Any]:
@@ -290,4 +274,5 @@ def _defaults_are_valid() -> None:
             AgentConfig.preset(scale, agent=agent)
 
 
+AgentConfig.PRESETS = PRESETS
 _defaults_are_valid()

@@ -15,7 +15,6 @@ A release directory holds
 
 from __future__ import annotations
 
-import hashlib
 import json
 import shutil
 from pathlib import Path
@@ -23,7 +22,7 @@ from typing import Any
 
 import torch
 
-from altr.agents.config import NON_SEMANTIC, AgentConfig
+from altr.agents.config import AgentConfig
 from altr.agents.trainer import CHECKPOINT_FORMAT, RESULT_NAME, results_file_name
 from altr.training import read_checkpoint
 from altr.training.checkpoint import state_digest
@@ -34,9 +33,8 @@ KEPT = ("format", "config", "navigator_config", "vocab", "model", "step", "agent
 
 
 def config_digest(config: dict[str, Any]) -> str:
-    """sha256 of the config fields that change the result (NON_SEMANTIC ones left out)."""
-    fields = {k: v for k, v in AgentConfig.from_dict(config).to_dict().items() if k not in NON_SEMANTIC}
-    return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()
+    """sha256 of the config fields that change the result (`AgentConfig.digest`)."""
+    return AgentConfig.from_dict(config).digest()
 
 
 def release_run(run_dir: str | Path, out_dir: str | Path, command: str, *, weights: bool = True) -> Path:

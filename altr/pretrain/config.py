@@ -23,26 +23,24 @@ untrained CMA head would only measure its random initialisation.
 
 from __future__ import annotations
 
-import dataclasses
-from dataclasses import dataclass, fields
-from pathlib import Path
+from dataclasses import dataclass
 from typing import Any
 
-from altr.config_file import read_config_object
 from altr.data.orientation import MOVE_INPUTS, VIEW_FRAMES
 from altr.models.two_tower import NVS_TARGETS
 from altr.negative_kinds import NEGATIVE_KINDS, canonical_order
+from altr.training.config import RunConfig
 
 TASKS = ("cma", "nvs")
 SCORE_KINDS = ("auto", "cma", "nvs")
 FEATURE_NORMS = ("per_dim", "global", "none")
 
 # Fields that do not change what is computed: they may differ when a run is resumed.
-NON_SEMANTIC = ("progress", "resume", "out_dir", "data_dir")
+NON_SEMANTIC = RunConfig.NON_SEMANTIC
 
 
 @dataclass
-class PretrainConfig:
+class PretrainConfig(RunConfig):
     data_dir: str = ""
     out_dir: str = ""
     scale: str = "default"  # the preset these values started from (recorded, not used)
@@ -185,32 +183,7 @@ class PretrainConfig:
         return "cma" if "cma" in self.tasks else "nvs"
 
     # -- (de)serialisation ---------------------------------------------------------------
-    def to_dict(self) -> dict[str, Any]:
-        d = dataclasses.asdict(self)
-        return {k: list(v) if isinstance(v, tuple) else v for k, v in d.items()}
 
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> PretrainConfig:
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(d) - known)
-        if unknown:
-            raise ValueError(f"PretrainConfig: unknown key(s) {unknown}")
-        return cls(**d)
-
-    @classmethod
-    def from_json(cls, path: str | Path) -> PretrainConfig:
-        data = read_config_object(path)
-        try:
-            return cls.from_dict(data)
-        except (TypeError, ValueError) as err:
-            raise ValueError(f"{path}: {err}") from None
-
-    @classmethod
-    def preset(cls, scale: str, **overrides: Any) -> PretrainConfig:
-        """The preset `scale` with `overrides` applied (unknown keys are an error)."""
-        if scale not in PRESETS:
-            raise ValueError(f"unknown scale {scale!r}; choose from {sorted(PRESETS)}")
-        return cls.from_dict({**PRESETS[scale], "scale": scale, **overrides})
 
 
 PRESETS: dict[str, dict[str, Any]] = {
@@ -254,4 +227,5 @@ def _defaults_are_valid() -> None:  # executed at import: a broken preset fails 
         PretrainConfig.preset(scale)
 
 
+PretrainConfig.PRESETS = PRESETS
 _defaults_are_valid()

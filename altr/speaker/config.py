@@ -47,20 +47,18 @@ real data on 2 busy CPU cores in about 15 minutes (see its comment).
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, fields
-from pathlib import Path
 from typing import Any
 
-from altr.config_file import read_config_object
+from altr.training.config import RunConfig
 
 FEATURE_NORMS = ("per_dim", "global", "none")
 SPLITS = ("val_seen", "val_unseen")
-NON_SEMANTIC = ("progress", "resume", "out_dir", "data_dir")
+NON_SEMANTIC = RunConfig.NON_SEMANTIC
 
 
 @dataclass
-class SpeakerConfig:
+class SpeakerConfig(RunConfig):
     data_dir: str = ""
     out_dir: str = ""
     scale: str = "default"  # the preset these values started from (recorded, not used)
@@ -152,33 +150,6 @@ class SpeakerConfig:
             # a resumed run restarts its logging window at the checkpoint: keep windows aligned
             bad(f"checkpoint_every ({self.checkpoint_every}) must be a multiple of log_every ({self.log_every})")
 
-    def to_dict(self) -> dict[str, Any]:
-        out = dataclasses.asdict(self)
-        out["val_splits"] = list(self.val_splits)
-        return out
-
-    @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> SpeakerConfig:
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise ValueError(f"SpeakerConfig: unknown key(s) {unknown}; known: {sorted(known)}")
-        return cls(**data)
-
-    @classmethod
-    def from_json(cls, path: str | Path) -> SpeakerConfig:
-        data = read_config_object(path)
-        try:
-            return cls.from_dict(data)
-        except (TypeError, ValueError) as err:
-            raise ValueError(f"{path}: {err}") from None
-
-    @classmethod
-    def preset(cls, scale: str, **overrides: Any) -> SpeakerConfig:
-        """The preset `scale` with `overrides` applied (unknown keys are an error)."""
-        if scale not in PRESETS:
-            raise ValueError(f"unknown scale {scale!r}; choose from {sorted(PRESETS)}")
-        return cls.from_dict({**PRESETS[scale], "scale": scale, **overrides})
 
 
 _SMALL = dict(hidden=64, attn_dim=32, lr=3e-3, weight_decay=0.0, dropout=0.3)
@@ -214,4 +185,5 @@ def _defaults_are_valid() -> None:  # executed at import: a broken preset fails 
         SpeakerConfig.preset(scale)
 
 
+SpeakerConfig.PRESETS = PRESETS
 _defaults_are_valid()

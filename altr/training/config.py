@@ -1,0 +1,73 @@
+"""What every run configuration shares (`PretrainConfig`, `AgentConfig`, `SpeakerConfig`):
+flat dataclasses with scale presets, overrides whose unknown keys are an error naming the
+class and the keys, JSON in and out, and a stable digest of the fields that change the result.
+
+A config class lists its presets in `PRESETS` (scale -> field overrides), the fields that
+do not change the result in `NON_SEMANTIC`, and in `DIGEST_ONLY_WHEN_SET` the fields added
+after digests were published (released runs): they enter the digest only when they differ
+from their default, so adding a field does not change the digest of a run that never set it.
+`preset_fields` is the hook for a config whose preset depends on more than the scale (the
+agents: per-agent overrides, warm-start recipes).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from pathlib import Path
+from typing import Any, ClassVar, TypeVar
+
+from altr.config_file import read_config_object
+
+Config = TypeVar("Config", bound="RunConfig")
+
+
+class RunConfig:
+    PRESETS: ClassVar[dict[str, dict[str, Any]]] = {}
+    NON_SEMANTIC: ClassVar[tuple[str, ...]] = ("progress", "resume", "out_dir", "data_dir")
+    DIGEST_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ()
+
+    def to_dict(self) -> dict[str, Any]:
+        """Every field, tuples as lists (the JSON form)."""
+        data = dataclasses.asdict(self)  # type: ignore[call-overload]
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in data.items()}
+
+    @classmethod
+    def from_dict(cls: type[Config], data: dict[str, Any]) -> Config:
+        known = {f.name for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"{cls.__name__}: unknown key(s) {unknown}; known: {sorted(known)}")
+        return cls(**data)
+
+    @classmethod
+    def from_json(cls: type[Config], path: str | Path) -> Config:
+        data = read_config_object(path)
+        try:
+            return cls.from_dict(data)
+        except (TypeError, ValueError) as err:
+            raise ValueError(f"{path}: {err}") from None
+
+    @classmethod
+    def preset_fields(cls, scale: str, overrides: dict[str, Any]) -> dict[str, Any]:
+        """The fields of preset `scale` before `overrides` (a hook; the scale's dict by default)."""
+        return dict(cls.PRESETS[scale])
+
+    @classmethod
+    def preset(cls: type[Config], scale: str, **overrides: Any) -> Config:
+        """The preset `scale` with `overrides` applied (unknown keys are an error)."""
+        if scale not in cls.PRESETS:
+            raise ValueError(f"{cls.__name__}: unknown scale {scale!r}; choose from {sorted(cls.PRESETS)}")
+        return cls.from_dict({**cls.preset_fields(scale, overrides), "scale": scale, **overrides})
+
+    def semantic_dict(self) -> dict[str, Any]:
+        """The fields that change the result (NON_SEMANTIC left out, DIGEST_ONLY_WHEN_SET ones
+        left out at their default)."""
+        defaults = {f.name: f.default for f in dataclasses.fields(self)}  # type: ignore[arg-type]
+        return {k: v for k, v in self.to_dict().items() if k not in self.NON_SEMANTIC
+                and not (k in self.DIGEST_ONLY_WHEN_SET and v == defaults[k])}
+
+    def digest(self) -> str:
+        """sha256 of the semantic fields as sorted JSON: equal configs, equal digests."""
+        return hashlib.sha256(json.dumps(self.semantic_dict(), sort_keys=True).encode()).hexdigest()
