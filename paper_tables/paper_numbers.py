@@ -103,6 +103,17 @@ TABLE5_TASK_ABLATION = MappingProxyType(
     }
 )
 
+# Table 5's published reference rows (the agents as their own papers report them, no beam
+# search); "-" in the paper is None here. Key agent -> split -> metric.
+TABLE5_PUBLISHED = MappingProxyType(
+    {
+        "speaker_follower": {"val_seen": {"PL": None, "NE": 3.36, "SR": 66.4, "SPL": None},
+                             "val_unseen": {"PL": None, "NE": 6.62, "SR": 35.5, "SPL": None}},
+        "rcm": {"val_seen": {"PL": 12.1, "NE": 3.25, "SR": 67.6, "SPL": None},
+                "val_unseen": {"PL": 15.0, "NE": 6.01, "SR": 40.6, "SPL": None}},
+    }
+)
+
 # Table 6: RCM agent, which encoders are warm-started. Key (image, language) -> split -> metric.
 TABLE6_ENCODER_ABLATION = MappingProxyType(
     {

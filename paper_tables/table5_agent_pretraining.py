@@ -32,7 +32,7 @@ from paper_tables.common import (
     table_main,
     write_table,
 )
-from paper_tables.paper_numbers import TABLE5_TASK_ABLATION
+from paper_tables.paper_numbers import TABLE5_PUBLISHED, TABLE5_TASK_ABLATION
 from paper_tables.run_cache import RunCache, RunRecord, run_entry
 
 NAME = "table5"
@@ -50,7 +50,7 @@ def paper_row(agent: str, source: str) -> dict:
 def claim_pairs(agent: str) -> dict[str, tuple[tuple[str, str], ...]]:
     """The paper's two claims per agent, as (better, worse) pairs of row names."""
     return {f"{AGENT_NAMES[agent]}: CMA+NVS warm start beats no pre-training (SPL)": ((f"{agent}/CMA+NVS", f"{agent}/none"),),
-            f"{AGENT_NAMES[agent]}: NVS alone does not help (no pre-training >= NVS, SPL)": ((f"{agent}/none", f"{agent}/NVS"),)}
+            f"{AGENT_NAMES[agent]}: NVS alone does not help (no pre-training beats NVS, SPL; judged strictly)": ((f"{agent}/none", f"{agent}/NVS"),)}
 
 
 def table5_checks(ours: dict[str, float]) -> list:
@@ -77,6 +77,16 @@ def independent_runs(options: TableOptions, cache: RunCache) -> list[tuple[Any, 
     return warm_start_requests(options, cache)
 
 
+def published_note() -> str:
+    """The paper's reference rows: the agents as their own papers report them."""
+    def cells(split: dict) -> str:
+        return ", ".join(f"{k} {v}" for k, v in split.items() if v is not None)
+    names = {"speaker_follower": "Speaker-Follower (Fried et al. 2018)", "rcm": "RCM (Wang et al. 2019)"}
+    return "Published reference rows of the paper's Table 5: " + "; ".join(
+        f"{names[agent]}: val seen {cells(row['val_seen'])}, val unseen {cells(row['val_unseen'])}"
+        for agent, row in TABLE5_PUBLISHED.items()) + "."
+
+
 def run(options: TableOptions, cache: RunCache) -> TableResult:
     start = time.perf_counter()
     records = train_rows(options, cache)
@@ -96,6 +106,7 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
         notes=["Warm start loads both encoders (language and visual) from the pre-training run of "
                "that row (all three negative kinds, the run of Table 3); 'none' trains them from scratch.",
                f"Claims judged on the mean val-unseen SPL; per seed: {verdicts}.",
+               published_note(),
                scale_note(options)],
         runs=[run_entry(r) for rs in records.values() for r in rs], wall_s=time.perf_counter() - start,
         **markdown_view(rows, KEY_COLUMNS))

@@ -114,10 +114,16 @@ def test_rewards_and_metrics_agree_with_the_core(real_world):
     assert [r["instr_id"] for r in results] == [e.instr_id for e in episodes]
     assert all(len(step) == 3 for r in results for step in r["trajectory"])
     references = [real_world.shortest_path(s, a, g) for s, a, g in pairs]
-    scores = altr_core.episode_metrics(real_world, env.scans, env.paths, references)
     records = [{"scan": s, "path": ref} for (s, _, _), ref in zip(pairs, references, strict=True)]
     metrics = evaluate(real_world, records, [r["trajectory"] for r in results])
-    assert metrics["SR"] == pytest.approx(100 * float(np.mean(scores["success"])))
+    # by hand from the distance matrix and the edge lengths: success is NE < 3 m, PL the walked metres
+    errors = [real_world.distances(s)[real_world.index_of(s, p[-1]), real_world.index_of(s, g)]
+              for (s, _, g), p in zip(pairs, env.paths, strict=True)]
+    lengths = [sum(real_world.distances(s)[real_world.index_of(s, u), real_world.index_of(s, v)]
+                   for u, v in zip(p, p[1:], strict=False)) for (s, _, _), p in zip(pairs, env.paths, strict=True)]
+    assert metrics["SR"] == pytest.approx(100 * float(np.mean(np.asarray(errors) < 3.0)))
+    assert metrics["NE"] == pytest.approx(float(np.mean(errors)))
+    assert metrics["PL"] == pytest.approx(float(np.mean(lengths)))
 
 
 def test_reset_rejects_bad_episodes(tmp_path):

@@ -39,8 +39,12 @@ def test_table5_claims_hold_on_the_papers_numbers_and_fail_when_reversed():
     flipped = {**paper, "rcm/CMA+NVS": paper["rcm/none"] - 1.0, "sf/NVS": paper["sf/none"] + 1.0}
     verdicts = {c.claim: c.ours_holds for c in table5_agent_pretraining.table5_checks(flipped)}
     assert [k for k, v in verdicts.items() if not v] == [
-        "Speaker-Follower: NVS alone does not help (no pre-training >= NVS, SPL)",
+        "Speaker-Follower: NVS alone does not help (no pre-training beats NVS, SPL; judged strictly)",
         "RCM: CMA+NVS warm start beats no pre-training (SPL)"]
+    # strict: a tie is not "no pre-training beats NVS"
+    tie = {**paper, "rcm/NVS": paper["rcm/none"]}
+    verdicts = {c.claim: c.ours_holds for c in table5_agent_pretraining.table5_checks(tie)}
+    assert not verdicts["RCM: NVS alone does not help (no pre-training beats NVS, SPL; judged strictly)"]
 
 
 def test_table6_claim_needs_both_encoders_to_beat_each_single_one():

@@ -125,6 +125,12 @@ def test_evaluate_writes_a_results_file_that_altr_eval_scores(sf_run, smoke_data
     assert len(items) == len(DataDir(smoke_data_dir).instructions("val_unseen"))
     assert all(len(step) == 3 for item in items for step in item["trajectory"])
     assert printed["SR"] == pytest.approx(evaluate_results_file(results, "val_unseen", smoke_data_dir)["SR"])
+    # and by hand: success is a last viewpoint within 3 m (geodesic) of the reference goal
+    world = DataDir(smoke_data_dir).world
+    by_id = {item["instr_id"]: item["trajectory"][-1][0] for item in items}
+    hand = [world.distances(i.scan)[world.index_of(i.scan, by_id[i.instr_id]), world.index_of(i.scan, i.path[-1])] < 3.0
+            for i in DataDir(smoke_data_dir).instructions("val_unseen")]
+    assert printed["SR"] == pytest.approx(100 * float(np.mean(hand)))
     test_file = tmp_path / "test.json"
     assert main(["evaluate", str(sf_run.out_dir), "--split", "test", "--data-dir", str(smoke_data_dir),
                  "--results", str(test_file)]) == 0
@@ -154,7 +160,7 @@ def test_a_finished_run_leaves_results_files_that_score_as_its_final_metrics(sf_
 
 
 @pytest.mark.parametrize("agent", ["sf", "rcm"])
-def test_resume_is_bit_exact(agent, smoke_data_dir, tmp_path):
+def test_resume_is_bit_exact(agent, smoke_data_dir, tmp_path, monkeypatch):
     tiny = dict(agent=agent, steps=6, checkpoint_every=3, log_every=3, bc_warmup_steps=2, bc_k0=1.0,
                 val_max_instructions=4, batch_size=4)
     whole = train(smoke_cfg(smoke_data_dir, tmp_path / "whole", **tiny))
@@ -162,7 +168,14 @@ def test_resume_is_bit_exact(agent, smoke_data_dir, tmp_path):
 
     with pytest.raises(TrainingStopped):
         train(smoke_cfg(smoke_data_dir, tmp_path / "split", **tiny), stop_at_step=3)
+    assert read_checkpoint(tmp_path / "split", "altr-agent/1")["step"] == 3
+    # Determinism would make a silent restart from scratch look the same: count the steps
+    # the resumed run trains (3 of 6, so it started from the checkpoint).
+    steps = []
+    original = AgentTask.train_step
+    monkeypatch.setattr(AgentTask, "train_step", lambda self: steps.append(self.step) or original(self))
     resumed = train(smoke_cfg(smoke_data_dir, tmp_path / "split", **tiny))
+    assert steps == [3, 4, 5]
     timing = {"episodes_per_s", "env_share"}  # wall-clock scalars differ; everything else must not
     # As JSON text: exact floats, and a NaN (no policy episode in a behaviour-cloning window)
     # equals a NaN, which == on floats would refuse.

@@ -306,7 +306,6 @@ def test_houses_leave_room_for_random_walk_negatives(world_dir, world, houses):
     assert feasible / len(records) > 0.95
 
 
-@pytest.mark.skipif(not hasattr(altr_core, "mine_negatives"), reason="altr_core.mine_negatives not built yet")
 def test_mined_negatives_are_complete_for_most_train_paths(world_dir, world):
     records = _load(world_dir, "train")
     positives = [(r["scan"], r["path"]) for r in records]

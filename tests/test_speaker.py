@@ -27,7 +27,7 @@ from altr.speaker.decode import beam_search, greedy_decode
 from altr.speaker.inference import open_inputs
 from altr.speaker.losses import sequence_log_probs, token_log_probs
 from altr.speaker.model import Speaker, SpeakerModelConfig
-from altr.speaker.trainer import train
+from altr.speaker.trainer import SpeakerTask, train
 from altr.training import TrainingStopped, read_checkpoint
 
 PAD, UNK, EOS = 0, 1, 2
@@ -327,11 +327,19 @@ def test_augment_command_writes_r2r_json(tiny_run, smoke_data_dir, tmp_path, cap
 
 
 # ---------------------------------------------------------------------------- training
-def test_resume_is_bit_exact(smoke_data_dir, tmp_path):
+def test_resume_is_bit_exact(smoke_data_dir, tmp_path, monkeypatch):
     whole = train(smoke_cfg(smoke_data_dir, tmp_path / "whole", **TINY))
     with pytest.raises(TrainingStopped):
         train(smoke_cfg(smoke_data_dir, tmp_path / "split", **TINY), stop_at_step=3)
+    cut = read_checkpoint(tmp_path / "split", "altr-speaker/1")["step"]
+    assert 0 < cut <= 3
+    # Determinism would make a silent restart from scratch look the same: the resumed run
+    # must train only the steps after its checkpoint.
+    steps = []
+    original = SpeakerTask.train_step
+    monkeypatch.setattr(SpeakerTask, "train_step", lambda self: steps.append(self.step) or original(self))
     resumed = train(smoke_cfg(smoke_data_dir, tmp_path / "split", **TINY))
+    assert steps == list(range(cut, TINY["steps"]))
     strip = lambda history: [{k: v for k, v in h.items() if k != "examples_per_s"} for h in history]  # noqa: E731
     assert strip(resumed.history) == strip(whole.history) and resumed.val_metrics == whole.val_metrics
     a = read_checkpoint(tmp_path / "whole", "altr-speaker/1")["model"]
