@@ -20,12 +20,12 @@ from collections.abc import Sequence
 from typing import Any
 
 from altr.data.locate import data_dir_label
+from paper_tables.cli import table_main
 from paper_tables.common import (
     TableOptions,
     TableResult,
     as_percent,
     mean_and_spread,
-    table_main,
     write_table,
 )
 from paper_tables.run_cache import RunCache, run_entry

@@ -139,18 +139,6 @@ def augmented_argument(path: Path | None) -> Path | None:
     return path.resolve()
 
 
-def table_main(argv: Sequence[str] | None, name: str, module: str, title: str, run: Any) -> TableResult:
-    """The command line of one table script: parse the options, `run(options, cache)` with
-    the run cache of --cache, print the table and the files written."""
-    from paper_tables.run_cache import RunCache
-
-    options = parse_table_options(argv, name, module, title)
-    result = run(options, RunCache(options.cache_dir, fresh=options.fresh))
-    print(result.markdown())
-    print("wrote " + ", ".join(str(path) for path in result.files.values()))
-    return result
-
-
 def parse_seeds(spec: str) -> tuple[int, ...]:
     try:
         seeds = tuple(int(s) for s in spec.split(",") if s.strip())

@@ -167,7 +167,7 @@ def run(options: TableOptions, cache: RunCache, split: str = "val_unseen", index
         checkpoints: dict[str, Path] | None = None) -> TableResult:
     """`checkpoints` ({"all": run, "ps": run}) plots finished runs given by hand (e.g. longer
     real-data runs) instead of training the two table rows through the cache."""
-    from altr.pretrain.diagnostics import interaction_share
+    from altr.pretrain.metrics import interaction_share
 
     start = time.perf_counter()
     options.out.mkdir(parents=True, exist_ok=True)

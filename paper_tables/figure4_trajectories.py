@@ -23,12 +23,12 @@ from pathlib import Path
 from typing import Any
 
 from paper_tables.agent_runs import baseline_and_altr, pretraining_request, scale_note
+from paper_tables.cli import table_main
 from paper_tables.common import (
     OrderingCheck,
     TableOptions,
     TableResult,
     atomic_write_text,
-    table_main,
     write_csv,
     write_table,
 )

@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from altr.data.locate import data_dir_label
+from paper_tables.cli import table_main
 from paper_tables.common import (
     TableOptions,
     TableResult,
@@ -22,7 +23,6 @@ from paper_tables.common import (
     mean_and_spread,
     per_seed_auc,
     seed_verdicts,
-    table_main,
     write_table,
 )
 from paper_tables.paper_numbers import TABLE1_ROWS, TABLE1_VAL_UNSEEN_AUC

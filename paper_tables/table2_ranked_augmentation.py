@@ -51,6 +51,7 @@ from paper_tables.augmented_data import (
     speaker_scores,
     subset_file,
 )
+from paper_tables.cli import table_main
 from paper_tables.common import (
     TableOptions,
     TableResult,
@@ -58,7 +59,6 @@ from paper_tables.common import (
     markdown_table,
     mean_and_spread,
     seed_verdicts,
-    table_main,
     write_csv,
     write_table,
 )

@@ -27,11 +27,11 @@ from paper_tables.agent_runs import (
     scale_note,
 )
 from paper_tables.augmented_data import augmented_set, speaker_request, training_file
+from paper_tables.cli import table_main
 from paper_tables.common import (
     TableOptions,
     TableResult,
     check_ordering,
-    table_main,
     write_table,
 )
 from paper_tables.paper_numbers import TABLE4_TEST, TABLE5_TASK_ABLATION

@@ -24,12 +24,12 @@ from paper_tables.agent_runs import (
     scale_note,
     warm_start_requests,
 )
+from paper_tables.cli import table_main
 from paper_tables.common import (
     TableOptions,
     TableResult,
     check_ordering,
     seed_verdicts,
-    table_main,
     write_table,
 )
 from paper_tables.paper_numbers import TABLE5_PUBLISHED, TABLE5_TASK_ABLATION

@@ -22,12 +22,12 @@ from paper_tables.agent_runs import (
     pretraining_run,
     scale_note,
 )
+from paper_tables.cli import table_main
 from paper_tables.common import (
     TableOptions,
     TableResult,
     check_ordering,
     seed_verdicts,
-    table_main,
     write_table,
 )
 from paper_tables.paper_numbers import TABLE6_ENCODER_ABLATION

@@ -13,12 +13,12 @@ import torch
 from altr.data.orientation import MOVE_DIM
 from altr.models import LanguageEncoderConfig, TwoTowerConfig, TwoTowerModel, VisualEncoderConfig
 from altr.pretrain.batches import Group
-from altr.pretrain.diagnostics import (
+from altr.pretrain.diagnostics import shuffled_instruction_order
+from altr.pretrain.metrics import (
     auc_by_kind,
     constant_predictor_floor,
     interaction_share,
     pooled_auc,
-    shuffled_instruction_order,
     within_instruction_auc,
 )
 

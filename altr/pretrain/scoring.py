@@ -62,7 +62,7 @@ def score_group_pairs(
     "nvs": the NVS-derived path score. `geometry` (altr.data.orientation.PathGeometry) gives
     the orientation inputs of the model's view convention. `interaction`: also the
     interaction share of A (altr.pretrain.diagnostics) of every positive pair (CMA only)."""
-    from altr.pretrain.diagnostics import interaction_share
+    from altr.pretrain.metrics import interaction_share
 
     if kind not in ("cma", "nvs"):
         raise ValueError(f"score kind must be 'cma' or 'nvs', got {kind!r}")
@@ -103,7 +103,7 @@ def score_groups(
 def auc_of_groups(model, groups, table, kind, device, geometry=None) -> float:
     """The headline AUC: positives against their PR and RW negatives (PS ones, which the
     validation groups may hold for the diagnostics, are left out)."""
-    from altr.pretrain.diagnostics import HEADLINE_KINDS, pooled_auc
+    from altr.pretrain.metrics import HEADLINE_KINDS, pooled_auc
 
     scores, labels, kinds = score_groups(model, groups, table, kind, device, geometry)
     return pooled_auc(scores, labels, kinds, HEADLINE_KINDS)

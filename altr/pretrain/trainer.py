@@ -47,7 +47,8 @@ from altr.models import (
 from altr.pretrain.batches import PairBatch, collate, mine_groups
 from altr.pretrain.checkpoint import CHECKPOINT_FORMAT, CHECKPOINT_NAME
 from altr.pretrain.config import NON_SEMANTIC, PretrainConfig
-from altr.pretrain.diagnostics import constant_predictor_floor, format_report, validation_report
+from altr.pretrain.diagnostics import format_report, validation_report
+from altr.pretrain.metrics import constant_predictor_floor
 from altr.pretrain.scoring import auc_of_groups, encode_instructions, validation_groups
 from altr.training import (
     Distributed,

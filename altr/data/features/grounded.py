@@ -11,8 +11,8 @@ Per view v the row is [objects (E) | room (E) | statistics (2)], E the size of t
   pooled into one mean over their words), the same in all 36 views;
 - statistics: log1p(number of boxes in v) and sqrt(total box area fraction of v).
 
-Words are looked up in the training vocabulary's vectors (DataDir.word_vectors of
-DataDir.vocab(), exactly the rows the language encoder is initialised with), so "sofa" in a
+Words are looked up in the training vocabulary's vectors (DataSource.word_vectors of
+DataSource.vocab(), exactly the rows the language encoder is initialised with), so "sofa" in a
 view and "sofa" in an instruction start as the same vector: grounding, not leakage, since a
 category name belongs to no particular instruction. A name none of whose words is in the
 vocabulary contributes only to the statistics (counted in meta.unnamed_categories). The
@@ -56,7 +56,7 @@ from altr.data.orientation import N_VIEWS
 from altr.data.vocab import SPECIALS, Vocab, tokenize
 
 if TYPE_CHECKING:
-    from altr.data.dataset import DataDir
+    from altr.data.features.source import DataSource
 
 VERSION = 1  # bump when the construction changes, so old caches are not reused
 N_STATS = 2
@@ -137,7 +137,7 @@ def grounded_view_block(boxes: Boxes | None, room_vector: np.ndarray | None, wor
     return block
 
 
-def grounded_cache_folder(dd: DataDir, config: GroundedFeatureConfig, vector_source: Path) -> Path:
+def grounded_cache_folder(dd: DataSource, config: GroundedFeatureConfig, vector_source: Path) -> Path:
     bbox_dir = dd.root / "REVERIE" / "BBox"
     if not bbox_dir.is_dir():
         raise FileNotFoundError(f"{bbox_dir}: REVERIE object annotations not found (needed by the 'grounded' source)")
@@ -148,7 +148,7 @@ def grounded_cache_folder(dd: DataDir, config: GroundedFeatureConfig, vector_sou
     return features_cache_root() / f"grounded-{key}"
 
 
-def _vector_source(dd: DataDir, vocab: Vocab) -> Path:
+def _vector_source(dd: DataSource, vocab: Vocab) -> Path:
     from altr.data.glove import find_word_vector_sources, vocab_coverage
 
     sources = find_word_vector_sources(dd.root / "glove")
@@ -158,7 +158,7 @@ def _vector_source(dd: DataDir, vocab: Vocab) -> Path:
     return texts[0] if texts else max(sources, key=lambda s: (vocab_coverage(s, vocab), -sources.index(s)))
 
 
-def build_grounded_features(dd: DataDir, config: GroundedFeatureConfig, final: Path, vocab: Vocab,
+def build_grounded_features(dd: DataSource, config: GroundedFeatureConfig, final: Path, vocab: Vocab,
                             vectors: np.ndarray, progress: bool = False) -> MemmapFeatureStore:
     from tqdm import tqdm
 
@@ -211,7 +211,7 @@ def build_grounded_features(dd: DataDir, config: GroundedFeatureConfig, final: P
         return writer.commit(keys, meta, extra_files={"unnamed_categories.json": unnamed})
 
 
-def open_grounded_features(dd: DataDir, progress: bool = False, **options: Any) -> MemmapFeatureStore:
+def open_grounded_features(dd: DataSource, progress: bool = False, **options: Any) -> MemmapFeatureStore:
     config = GroundedFeatureConfig(**options)
     vocab = dd.vocab()
     source = _vector_source(dd, vocab)

@@ -49,7 +49,7 @@ from altr.data.features.store import (
 from altr.data.orientation import N_VIEWS
 
 if TYPE_CHECKING:
-    from altr.data.dataset import DataDir
+    from altr.data.features.source import DataSource
 
 VIEW_AREA = 640.0 * 480.0
 OTHER = "other"
@@ -170,7 +170,7 @@ def read_room_index(regions_dir: Path, n_labels: int) -> dict[str, dict[str, int
     return data
 
 
-def _inputs_fingerprint(dd: DataDir, config: ObjectFeatureConfig) -> str:
+def _inputs_fingerprint(dd: DataSource, config: ObjectFeatureConfig) -> str:
     bbox_dir = dd.root / "REVERIE" / "BBox"
     listing = sorted((e.name, e.stat().st_size, e.stat().st_mtime_ns) for e in os.scandir(bbox_dir))
     connectivity = sorted((dd.root / "connectivity").glob("*_connectivity.json"))
@@ -184,7 +184,7 @@ def _inputs_fingerprint(dd: DataDir, config: ObjectFeatureConfig) -> str:
     )
 
 
-def object_cache_folder(dd: DataDir, config: ObjectFeatureConfig) -> Path:
+def object_cache_folder(dd: DataSource, config: ObjectFeatureConfig) -> Path:
     bbox_dir = dd.root / "REVERIE" / "BBox"
     if not bbox_dir.is_dir():
         raise FileNotFoundError(
@@ -194,7 +194,7 @@ def object_cache_folder(dd: DataDir, config: ObjectFeatureConfig) -> Path:
 
 
 def build_object_features(
-    dd: DataDir,
+    dd: DataSource,
     config: ObjectFeatureConfig,
     final: Path,
     progress: bool = False,
@@ -308,7 +308,7 @@ def build_object_features(
 
 
 def open_object_features(
-    dd: DataDir, progress: bool = False, workers: int | None = None, **options: Any
+    dd: DataSource, progress: bool = False, workers: int | None = None, **options: Any
 ) -> MemmapFeatureStore:
     config = ObjectFeatureConfig(**options)
     final = object_cache_folder(dd, config)

@@ -17,7 +17,7 @@ from altr.data.features.store import (
 )
 
 if TYPE_CHECKING:
-    from altr.data.dataset import DataDir
+    from altr.data.features.source import DataSource
 
 # (data dir, path or None, progress, options) -> store
 FeatureSource = Callable[..., FeatureStore]
@@ -35,7 +35,7 @@ def register_feature_source(name: str) -> Callable[[FeatureSource], FeatureSourc
 
 
 def open_features(
-    dd: DataDir,
+    dd: DataSource,
     source: str = "objects",
     path: Path | str | None = None,
     progress: bool = False,
@@ -66,7 +66,7 @@ def _converted(
 
 @register_feature_source("objects")
 def _objects(
-    dd: DataDir, path: Path | None, progress: bool = False, **options: Any
+    dd: DataSource, path: Path | None, progress: bool = False, **options: Any
 ) -> FeatureStore:
     from altr.data.features.objects import open_object_features
 
@@ -76,21 +76,21 @@ def _objects(
 
 
 @register_feature_source("tsv")
-def _tsv(dd: DataDir, path: Path | None, progress: bool = False) -> FeatureStore:
+def _tsv(dd: DataSource, path: Path | None, progress: bool = False) -> FeatureStore:
     from altr.data.features.tsv import convert_tsv
 
     return _converted("tsv", path, progress, convert_tsv)
 
 
 @register_feature_source("hdf5")
-def _hdf5(dd: DataDir, path: Path | None, progress: bool = False) -> FeatureStore:
+def _hdf5(dd: DataSource, path: Path | None, progress: bool = False) -> FeatureStore:
     from altr.data.features.hdf5 import convert_hdf5
 
     return _converted("hdf5", path, progress, convert_hdf5)
 
 
 @register_feature_source("grounded")
-def _grounded(dd: DataDir, path: Path | None, progress: bool = False, **options: Any) -> FeatureStore:
+def _grounded(dd: DataSource, path: Path | None, progress: bool = False, **options: Any) -> FeatureStore:
     from altr.data.features.grounded import open_grounded_features
 
     if path is not None:
@@ -99,7 +99,7 @@ def _grounded(dd: DataDir, path: Path | None, progress: bool = False, **options:
 
 
 @register_feature_source("sight")
-def _sight(dd: DataDir, path: Path | None, progress: bool = False, **options: Any) -> FeatureStore:
+def _sight(dd: DataSource, path: Path | None, progress: bool = False, **options: Any) -> FeatureStore:
     from altr.data.features.sight import open_sight_features
 
     if path is not None:

@@ -62,7 +62,7 @@ from altr.data.orientation import ELEVATION_STEP, HEADING_STEP, N_HEADINGS, N_VI
 from altr.data.vocab import SPECIALS, Vocab
 
 if TYPE_CHECKING:
-    from altr.data.dataset import DataDir
+    from altr.data.features.source import DataSource
 
 VERSION = 1  # bump when the construction changes, so old caches are not reused
 N_STATS = 4
@@ -183,7 +183,7 @@ def names_word_space(source: Path, names: set[str], config: SightFeatureConfig) 
     return WordSpace(Vocab([*SPECIALS, *words]), vectors, components)
 
 
-def vector_source(dd: DataDir) -> Path:
+def vector_source(dd: DataSource) -> Path:
     """The data dir's word vectors: a GloVe text file if there is one, else the largest .npy."""
     from altr.data.glove import find_word_vector_sources
 
@@ -194,7 +194,7 @@ def vector_source(dd: DataDir) -> Path:
     return texts[0] if texts else max(sources, key=lambda s: (s.stat().st_size, s.name))
 
 
-def _inputs(dd: DataDir) -> tuple[Path, list[Path]]:
+def _inputs(dd: DataSource) -> tuple[Path, list[Path]]:
     bbox_dir = dd.root / "REVERIE" / "BBox"
     if not bbox_dir.is_dir():
         raise FileNotFoundError(f"{bbox_dir}: REVERIE object annotations not found (needed by the 'sight' source)")
@@ -204,7 +204,7 @@ def _inputs(dd: DataDir) -> tuple[Path, list[Path]]:
     return bbox_dir, connectivity
 
 
-def sight_cache_folder(dd: DataDir, config: SightFeatureConfig) -> Path:
+def sight_cache_folder(dd: DataSource, config: SightFeatureConfig) -> Path:
     import os
 
     bbox_dir, connectivity = _inputs(dd)
@@ -215,7 +215,7 @@ def sight_cache_folder(dd: DataDir, config: SightFeatureConfig) -> Path:
     return features_cache_root() / f"sight-{key}"
 
 
-def build_sight_features(dd: DataDir, config: SightFeatureConfig, final: Path,
+def build_sight_features(dd: DataSource, config: SightFeatureConfig, final: Path,
                          progress: bool = False) -> MemmapFeatureStore:
     from tqdm import tqdm
 
@@ -280,7 +280,7 @@ def build_sight_features(dd: DataDir, config: SightFeatureConfig, final: Path,
         return writer.commit(keys, meta)
 
 
-def open_sight_features(dd: DataDir, progress: bool = False, **options: Any) -> MemmapFeatureStore:
+def open_sight_features(dd: DataSource, progress: bool = False, **options: Any) -> MemmapFeatureStore:
     config = SightFeatureConfig(**options)
     final = sight_cache_folder(dd, config)
     if (final / "index.json").is_file():
