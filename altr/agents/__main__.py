@@ -17,12 +17,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 
 from altr.agents.config import AGENTS, PRESETS, WARM_RECIPES, WARM_STARTS, AgentConfig
 from altr.data.locate import DATA_DIR_HELP, data_dir_argument, resolve_data_dir
-from altr.training.launcher import add_run_arguments, config_from_arguments
+from altr.training.launcher import add_run_arguments, config_from_arguments, print_result
 
 
 def _train(args, parser) -> int:
@@ -30,10 +29,7 @@ def _train(args, parser) -> int:
 
     cfg = config_from_arguments(AgentConfig, args, parser, agent=args.agent, warm_start=args.warm_start,
                                 pretrained=args.pretrained, warm_recipe=args.recipe)
-    result = train(cfg)
-    if int(os.environ.get("RANK", "0")) == 0:
-        print(json.dumps({"out_dir": str(result.out_dir), "val_metrics": result.val_metrics,
-                          "wall_s": result.wall_s, "config": cfg.to_dict(), "evals": result.evals}, indent=1))
+    print_result(train(cfg), cfg)
     return 0
 
 

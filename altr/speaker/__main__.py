@@ -16,22 +16,18 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 
 from altr.data.locate import DATA_DIR_HELP, data_dir_argument, resolve_data_dir
 from altr.speaker.config import PRESETS, SPLITS, SpeakerConfig
-from altr.training.launcher import add_run_arguments, config_from_arguments
+from altr.training.launcher import add_run_arguments, config_from_arguments, print_result
 
 
 def _train(args, parser) -> int:
     from altr.speaker.trainer import train
 
     cfg = config_from_arguments(SpeakerConfig, args, parser)
-    result = train(cfg)
-    if int(os.environ.get("RANK", "0")) == 0:
-        print(json.dumps({"out_dir": str(result.out_dir), "val_metrics": result.val_metrics,
-                          "wall_s": result.wall_s, "config": cfg.to_dict(), "evals": result.evals}, indent=1))
+    print_result(train(cfg), cfg)
     return 0
 
 

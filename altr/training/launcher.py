@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -126,3 +127,11 @@ def config_from_arguments(cls: type[C], args: argparse.Namespace, parser: argpar
             parser.error("give either --config or --scale")
         return factory.from_dict({**factory.from_json(args.config).to_dict(), **overrides})
     return factory.preset(args.scale or default_scale(data_dir), **overrides)
+
+
+def print_result(result: Any, cfg: Any) -> None:
+    """The result JSON of a finished agent or speaker run (its metrics, wall time, config and
+    evaluations), printed by rank 0 only."""
+    if int(os.environ.get("RANK", "0")) == 0:
+        print(json.dumps({"out_dir": str(result.out_dir), "val_metrics": result.val_metrics, "wall_s": result.wall_s,
+                          "config": cfg.to_dict(), "evals": result.evals}, indent=1))
