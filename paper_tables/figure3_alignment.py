@@ -87,12 +87,14 @@ def plot_alignment(panels: Sequence[tuple[str, np.ndarray, Sequence[str], Sequen
 
     fig, axes = plt.subplots(1, len(panels), figsize=figsize, dpi=dpi, squeeze=False,
                              layout="constrained")
-    for ax, (title, matrix, tokens, viewpoints) in zip(axes[0], panels, strict=True):
-        array = check_alignment_matrix(matrix, title)
+    # One colour scale for every panel, so that darkness compares across them
+    arrays = [check_alignment_matrix(matrix, title) for title, matrix, _, _ in panels]
+    vmin, vmax = min(float(a.min()) for a in arrays), max(float(a.max()) for a in arrays)
+    for ax, array, (title, _, tokens, viewpoints) in zip(axes[0], arrays, panels, strict=True):
         if array.shape != (len(tokens), len(viewpoints)):
             raise ValueError(f"{title}: A has shape {array.shape} but there are {len(tokens)} "
                              f"tokens and {len(viewpoints)} viewpoints")
-        image = ax.imshow(array, cmap="Greys", aspect="auto", interpolation="nearest")
+        image = ax.imshow(array, cmap="Greys", aspect="auto", interpolation="nearest", vmin=vmin, vmax=vmax)
         ax.plot(array.argmax(axis=1), np.arange(array.shape[0]), "o", color="tab:red",
                 markersize=3, label="argmax step")
         ax.set_title(f"{title}\ndiagonality {diagonality(array):+.2f}", fontsize=10)
@@ -102,7 +104,7 @@ def plot_alignment(panels: Sequence[tuple[str, np.ndarray, Sequence[str], Sequen
                       [f"{i}\n{vp[:6]}" for i, vp in enumerate(viewpoints)], fontsize=6)
         ax.set_yticks(range(len(tokens)), list(tokens), fontsize=max(3, min(7, 400 // len(tokens))))
         ax.legend(loc="lower right", fontsize=7)
-        fig.colorbar(image, ax=ax, shrink=0.8, label="A (Eq. 7)")
+    fig.colorbar(image, ax=list(axes[0]), shrink=0.8, label="A (Eq. 7), one scale for all panels")
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=dpi)  # no bbox_inches="tight": the pixel size stays figsize * dpi
     plt.close(fig)
