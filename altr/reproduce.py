@@ -40,6 +40,7 @@ import dataclasses
 import importlib
 import multiprocessing
 import os
+import shlex
 import shutil
 import signal
 import sys
@@ -337,11 +338,22 @@ def stage_rows(cache: RunCache, outcomes: Sequence[TableOutcome], total_s: float
 
 def report_markdown(outcomes: Sequence[TableOutcome], options: TableOptions,
                     cache: RunCache, total_s: float, jobs: int = 1,
-                    worker_failures: Sequence[WorkerFailure] = ()) -> str:
+                    worker_failures: Sequence[WorkerFailure] = (), command: str = "") -> str:
     env = environment(options)
     git = env["git"]
+    first_use: dict[str, RunRecord] = {}
+    for record in cache.used:  # a run's first use says whether it was trained for this report
+        first_use.setdefault(record.key, record)
+    used = list(first_use.values())
+    revisions = sorted({r.git.get("revision", "?")[:7] + ("+dirty" if r.git.get("dirty") else "") for r in used})
+    reused = sum(1 for r in used if r.reused)
+    seeds = ", ".join(map(str, options.all_seeds()))
     lines = ["# altr: reproduced tables", "",
-             f"- data: `{env['data_dir']}`; scale `{env['scale']}`; seed {env['seed']}",
+             *([f"- command: `{command}`"] if command else []),
+             f"- data: `{env['data_dir']}`; scale `{env['scale']}`; seeds {seeds}"
+             f"{'; features ' + options.features if options.features else ''}",
+             f"- runs: {len(used)}, trained at {', '.join(revisions) or '-'}; {reused} of them found in the run "
+             f"cache (trained before this report), {len(used) - reused} trained for it",
              f"- device {env['device']}; torch {env['torch']} ({env['torch_threads']} threads);"
              f" numpy {env['numpy']}; python {env['python']}",
              f"- git {git['revision']}{' (uncommitted changes)' if git['dirty'] else ''}; "
@@ -417,7 +429,9 @@ def main(argv: Sequence[str] | None = None, make_cache: Callable[..., RunCache] 
         print(failure.describe(), file=sys.stderr, flush=True)
     options.out.mkdir(parents=True, exist_ok=True)
     report = options.out / "REPORT.md"
-    atomic_write_text(report, report_markdown(outcomes, options, cache, total, jobs, worker_failures))
+    command = "python -m altr.reproduce " + shlex.join(list(sys.argv[1:] if argv is None else argv))
+    atomic_write_text(report, report_markdown(outcomes, options, cache, total, jobs, worker_failures,
+                                              command.strip()))
     failed = [o.key for o in outcomes if o.result is None]
     print(f"wrote {report} ({total:.0f} s)" + (f"; FAILED: {', '.join(failed)}" if failed else "")
           + (f"; {len(worker_failures)} of {jobs - 1} workers failed" if worker_failures else ""))

@@ -151,3 +151,10 @@ def test_report_embeds_the_figures_and_times_each_stage(options):
     again = reproduce.report_markdown(reproduce.reproduce(options, ["1", "3"], cached, echo=False), options, cached,
                                       total_s=5.0)
     assert "| pre-training | 9 | 0 | 9 | 0 |" in again.split("## Wall time per stage")[1]
+    # the header: the command, the seeds, and that this report was rebuilt from cached runs
+    header = reproduce.report_markdown(reproduce.reproduce(options, ["1"], cached, echo=False), options, cached,
+                                       total_s=5.0, command="python -m altr.reproduce --tables 1").split("\n## ")[0]
+    assert "- command: `python -m altr.reproduce --tables 1`" in header
+    assert f"seeds {', '.join(map(str, options.all_seeds()))}" in header
+    assert "9 of them found in the run cache (trained before this report), 0 trained for it" in header
+    assert "- runs: 9, trained at " in header
