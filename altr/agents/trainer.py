@@ -128,10 +128,8 @@ class AgentTask(TrainingTask):
     """The hooks of Speaker-Follower and RCM training for `altr.training.run_loop`."""
 
     model: Navigator
+    cfg: AgentConfig
 
-    def __init__(self, cfg: AgentConfig, dist: Distributed):
-        self.cfg = cfg
-        self.dist = dist
 
     # ------------------------------------------------------------------ build
     def build(self, saved: Mapping[str, Any] | None) -> None:

@@ -167,10 +167,8 @@ class PretrainTask(TrainingTask):
     """Pre-training's hooks for `altr.training.run_loop`."""
 
     model: TwoTowerModel
+    cfg: PretrainConfig
 
-    def __init__(self, cfg: PretrainConfig, dist: Distributed):
-        self.cfg = cfg
-        self.dist = dist
 
     def build(self, saved: Mapping[str, Any] | None) -> None:
         from altr.data import DataDir, FeatureTable, Vocab, resolve_data_dir, view_orientations

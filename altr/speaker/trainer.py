@@ -72,10 +72,8 @@ class SpeakerTask(TrainingTask):
     """The hooks of speaker training for `altr.training.run_loop`."""
 
     model: Speaker
+    cfg: SpeakerConfig
 
-    def __init__(self, cfg: SpeakerConfig, dist: Distributed):
-        self.cfg = cfg
-        self.dist = dist
 
     # ------------------------------------------------------------------ build
     def build(self, saved: Mapping[str, Any] | None) -> None:

@@ -76,6 +76,10 @@ class TrainingTask:
     #: the module whose weights the loop checks across ranks (set by `build`)
     model: torch.nn.Module
 
+    def __init__(self, cfg: Any, dist: Distributed):
+        self.cfg = cfg  # the run's config (a dataclass of altr.training.config.RunConfig)
+        self.dist = dist
+
     def build(self, saved: Mapping[str, Any] | None) -> None:
         """Make the model, optimiser and data; restore them from a checkpoint's state."""
         raise NotImplementedError
