@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from altr.agents.config import NON_SEMANTIC, AgentConfig
+from altr.agents.config import AgentConfig
 from altr.agents.env import Episode, PanoramicEnv
 from altr.agents.losses import discounted_returns, imitation_loss, reinforce_losses
 from altr.agents.navigator import Navigator, NavigatorConfig
@@ -32,7 +32,7 @@ from altr.agents.rollout import Rollout, rollout
 from altr.agents.warm_start import encoder_parameters, load_projections
 from altr.data.orientation import MOVE_DIM
 from altr.models import LanguageEncoderConfig, VisualEncoderConfig, load_encoders
-from altr.training import Distributed, LoopSpec, TrainingTask, run_loop, torch_threads
+from altr.training import Distributed, TrainingTask, train_config
 
 CHECKPOINT_FORMAT = "altr-agent/1"
 SWAPPED_KEYS = ("swapped_SR", "swapped_SPL")  # the swapped-instruction control (altr.agents.controls)
@@ -439,24 +439,10 @@ class AgentResult:
     evals: list[dict[str, Any]] = field(default_factory=list)
 
 
-def loop_spec(cfg: AgentConfig) -> LoopSpec:
-    return LoopSpec(out_dir=Path(cfg.out_dir), steps=cfg.steps, seed=cfg.seed, config=cfg.to_dict(),
-                    checkpoint_format=CHECKPOINT_FORMAT, log_every=cfg.log_every, eval_every=cfg.eval_every,
-                    checkpoint_every=cfg.checkpoint_every, resume=cfg.resume, progress=cfg.progress,
-                    name=f"agent-{cfg.agent}", metrics_key="val_metrics", non_semantic=NON_SEMANTIC)
-
-
 def train(cfg: AgentConfig, *, stop_at_step: int | None = None) -> AgentResult:
     """Train (or resume, or return the finished run in cfg.out_dir) and validate."""
-    if not cfg.out_dir or not cfg.data_dir:
-        raise ValueError("AgentConfig: data_dir and out_dir must be set")
-    with torch_threads(cfg.threads):
-        dist = Distributed(cfg.device)
-        try:
-            dist.check_divisible(cfg.batch_size, "batch_size")
-            state = run_loop(AgentTask(cfg, dist), loop_spec(cfg), dist, stop_at_step=stop_at_step)
-        finally:
-            dist.close()
+    state = train_config(AgentTask, cfg, name=f"agent-{cfg.agent}", checkpoint_format=CHECKPOINT_FORMAT,
+                         metrics_key="val_metrics", batch_field="batch_size", stop_at_step=stop_at_step)
     return AgentResult(out_dir=Path(cfg.out_dir), history=list(state["history"]),
                        val_metrics=dict(state["val_metrics"]), wall_s=float(state["wall_s"]), config=cfg,
                        evals=list(state["evals"]))

@@ -46,17 +46,15 @@ from altr.models import (
 )
 from altr.pretrain.batches import PairBatch, collate, mine_groups
 from altr.pretrain.checkpoint import CHECKPOINT_FORMAT, CHECKPOINT_NAME
-from altr.pretrain.config import NON_SEMANTIC, PretrainConfig
+from altr.pretrain.config import PretrainConfig
 from altr.pretrain.diagnostics import format_report, validation_report
 from altr.pretrain.metrics import constant_predictor_floor
 from altr.pretrain.scoring import auc_of_groups, encode_instructions, validation_groups
 from altr.training import (
     Distributed,
-    LoopSpec,
     TrainingStopped,
     TrainingTask,
-    run_loop,
-    torch_threads,
+    train_config,
     weights_digest,
 )
 
@@ -318,24 +316,10 @@ class PretrainTask(TrainingTask):
         (out_dir / RESULT_NAME).write_text(json.dumps(result.to_json(), indent=1))
 
 
-def loop_spec(cfg: PretrainConfig) -> LoopSpec:
-    return LoopSpec(out_dir=Path(cfg.out_dir), steps=cfg.steps, seed=cfg.seed, config=cfg.to_dict(),
-                    checkpoint_format=CHECKPOINT_FORMAT, log_every=cfg.log_every, eval_every=cfg.eval_every,
-                    checkpoint_every=cfg.checkpoint_every, resume=cfg.resume, progress=cfg.progress,
-                    name="pretrain", metrics_key="val_auc", non_semantic=NON_SEMANTIC)
-
-
 def train(cfg: PretrainConfig, *, stop_at_step: int | None = None) -> TrainResult:
     """Train (or resume, or return the finished run in cfg.out_dir) and validate."""
-    if not cfg.out_dir or not cfg.data_dir:
-        raise ValueError("PretrainConfig: data_dir and out_dir must be set")
-    with torch_threads(cfg.threads):
-        dist = Distributed(cfg.device)
-        try:
-            dist.check_divisible(cfg.batch_instructions, "batch_instructions")
-            state = run_loop(PretrainTask(cfg, dist), loop_spec(cfg), dist, stop_at_step=stop_at_step)
-        finally:
-            dist.close()
+    state = train_config(PretrainTask, cfg, name="pretrain", checkpoint_format=CHECKPOINT_FORMAT,
+                         metrics_key="val_auc", batch_field="batch_instructions", stop_at_step=stop_at_step)
     return _result(cfg, Path(cfg.out_dir), state)
 
 

@@ -26,7 +26,7 @@ import torch
 from altr.speaker.baseline import NearestTrainInstruction
 from altr.speaker.batches import path_batch, target_ids
 from altr.speaker.bleu import corpus_bleu4
-from altr.speaker.config import NON_SEMANTIC, SpeakerConfig
+from altr.speaker.config import SpeakerConfig
 from altr.speaker.inference import (
     CHECKPOINT_FORMAT,
     Generated,
@@ -36,7 +36,7 @@ from altr.speaker.inference import (
 )
 from altr.speaker.losses import teacher_forcing_loss
 from altr.speaker.model import Speaker, SpeakerModelConfig
-from altr.training import Distributed, LoopSpec, TrainingTask, run_loop, torch_threads
+from altr.training import Distributed, TrainingTask, train_config
 
 RESULT_NAME = "result.json"
 
@@ -226,26 +226,13 @@ class SpeakerResult:
     evals: list[dict[str, Any]] = field(default_factory=list)
 
 
-def loop_spec(cfg: SpeakerConfig) -> LoopSpec:
-    return LoopSpec(out_dir=Path(cfg.out_dir), steps=cfg.steps, seed=cfg.seed, config=cfg.to_dict(),
-                    checkpoint_format=CHECKPOINT_FORMAT, log_every=cfg.log_every, eval_every=cfg.eval_every,
-                    checkpoint_every=cfg.checkpoint_every, resume=cfg.resume, progress=cfg.progress,
-                    name="speaker", metrics_key="val_metrics", non_semantic=NON_SEMANTIC)
-
-
 def train(cfg: SpeakerConfig, *, stop_at_step: int | None = None) -> SpeakerResult:
     """Train (or resume, or return the finished run in cfg.out_dir) and validate."""
     from altr.training import resolve_device
 
-    if not cfg.out_dir or not cfg.data_dir:
-        raise ValueError("SpeakerConfig: data_dir and out_dir must be set")
-    with torch_threads(cfg.threads):
-        dist = Distributed(resolve_device(cfg.device))
-        try:
-            dist.check_divisible(cfg.batch_size, "batch_size")
-            state = run_loop(SpeakerTask(cfg, dist), loop_spec(cfg), dist, stop_at_step=stop_at_step)
-        finally:
-            dist.close()
+    state = train_config(SpeakerTask, cfg, name="speaker", checkpoint_format=CHECKPOINT_FORMAT,
+                         metrics_key="val_metrics", batch_field="batch_size", device=resolve_device(cfg.device),
+                         stop_at_step=stop_at_step)
     return SpeakerResult(out_dir=Path(cfg.out_dir), history=list(state["history"]),
                          val_metrics=dict(state["val_metrics"]), wall_s=float(state["wall_s"]), config=cfg,
                          evals=list(state["evals"]))

@@ -17,7 +17,7 @@ from altr.training.checkpoint import (
 from altr.training.curves import plot_scalars
 from altr.training.device import resolve_device
 from altr.training.distributed import Distributed
-from altr.training.loop import LoopSpec, TrainingStopped, TrainingTask, run_loop
+from altr.training.loop import LoopSpec, TrainingStopped, TrainingTask, run_loop, train_config
 from altr.training.progress import progress_bar
 from altr.training.provenance import (
     ENVIRONMENT_NAME,
@@ -51,6 +51,7 @@ __all__ = [
     "run_loop",
     "save_checkpoint",
     "torch_threads",
+    "train_config",
     "weights_digest",
     "write_environment",
 ]

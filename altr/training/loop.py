@@ -209,3 +209,26 @@ def run_loop(task: TrainingTask, spec: LoopSpec, dist: Distributed, *,
         return read_checkpoint(ckpt_path, spec.checkpoint_format, spec.name)
     return final
 
+
+def train_config(task: type[TrainingTask], cfg: Any, *, name: str, checkpoint_format: str, metrics_key: str,
+                 batch_field: str, device: str | None = None, stop_at_step: int | None = None) -> dict[str, Any]:
+    """Run (or resume, or return the finished run of) `task` for the config `cfg` of a
+    trainer: its fields `out_dir`, `data_dir`, `steps`, `seed`, `log_every`, `eval_every`,
+    `checkpoint_every`, `resume`, `progress`, `threads`, `device` and `NON_SEMANTIC` set the
+    loop, and the global batch `batch_field` must split evenly over the ranks. Returns the
+    final state of `run_loop`."""
+    from altr.training.threads import torch_threads
+
+    if not cfg.out_dir or not cfg.data_dir:
+        raise ValueError(f"{type(cfg).__name__}: data_dir and out_dir must be set")
+    spec = LoopSpec(out_dir=Path(cfg.out_dir), steps=cfg.steps, seed=cfg.seed, config=cfg.to_dict(),
+                    checkpoint_format=checkpoint_format, log_every=cfg.log_every, eval_every=cfg.eval_every,
+                    checkpoint_every=cfg.checkpoint_every, resume=cfg.resume, progress=cfg.progress,
+                    name=name, metrics_key=metrics_key, non_semantic=tuple(cfg.NON_SEMANTIC))
+    with torch_threads(cfg.threads):
+        dist = Distributed(device or cfg.device)
+        try:
+            dist.check_divisible(getattr(cfg, batch_field), batch_field)
+            return run_loop(task(cfg, dist), spec, dist, stop_at_step=stop_at_step)
+        finally:
+            dist.close()
