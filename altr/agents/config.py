@@ -133,15 +133,6 @@ class AgentConfig(RunConfig):
     # Validation
     val_splits: tuple[str, ...] = ("val_seen", "val_unseen")
     val_max_instructions: int = 0  # 0 = all
-    eval_every: int = 0
-    # Run
-    seed: int = 0
-    threads: int = 1
-    device: str = "cpu"
-    checkpoint_every: int = 1000
-    log_every: int = 10
-    resume: bool = True
-    progress: bool = True
 
     # Fields added after runs were cached: the run cache keys them only when they differ from
     # their default, so adding one does not retrain every cached run (paper_tables.run_cache).

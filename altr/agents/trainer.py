@@ -130,7 +130,6 @@ class AgentTask(TrainingTask):
     model: Navigator
     cfg: AgentConfig
 
-
     # ------------------------------------------------------------------ build
     def build(self, saved: Mapping[str, Any] | None) -> None:
         from altr.data import DataDir, FeatureTable, Vocab, resolve_data_dir, view_orientations

@@ -100,16 +100,7 @@ class PretrainConfig(RunConfig):
     val_n_ps: int = 3  # PS validation negatives: diagnostics only, never in the headline AUC
     val_seed: int = 0
     val_max_instructions: int = 0  # 0 = all; else the first N instructions of each split
-    eval_every: int = 0  # 0 = only at the end
-    # Run
-    seed: int = 0
-    threads: int = 1
-    mine_threads: int = 1
-    device: str = "cpu"
-    checkpoint_every: int = 1000
-    log_every: int = 10
-    resume: bool = True
-    progress: bool = True
+    mine_threads: int = 1  # threads of the Rust negative mining
 
     def __post_init__(self) -> None:
         if isinstance(self.feature_norm, bool):  # configs written before the three modes

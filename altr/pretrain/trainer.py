@@ -167,7 +167,6 @@ class PretrainTask(TrainingTask):
     model: TwoTowerModel
     cfg: PretrainConfig
 
-
     def build(self, saved: Mapping[str, Any] | None) -> None:
         from altr.data import DataDir, FeatureTable, Vocab, resolve_data_dir, view_orientations
 

@@ -89,15 +89,6 @@ class SpeakerConfig(RunConfig):
     # Validation (BLEU-4 of greedy decoding, one hypothesis per path)
     val_splits: tuple[str, ...] = SPLITS
     val_max_paths: int = 0  # 0 = all; else the first N paths of each split
-    eval_every: int = 0  # 0 = only at the end
-    # Run
-    seed: int = 0
-    threads: int = 1
-    device: str = "cpu"
-    checkpoint_every: int = 1000
-    log_every: int = 10
-    resume: bool = True
-    progress: bool = True
 
     def __post_init__(self) -> None:
         if isinstance(self.val_splits, str):

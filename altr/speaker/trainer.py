@@ -74,7 +74,6 @@ class SpeakerTask(TrainingTask):
     model: Speaker
     cfg: SpeakerConfig
 
-
     # ------------------------------------------------------------------ build
     def build(self, saved: Mapping[str, Any] | None) -> None:
         from altr.data import DataDir, Vocab, resolve_data_dir, view_orientations

@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar, TypeVar
 
@@ -23,19 +24,32 @@ from altr.config_file import read_config_object
 Config = TypeVar("Config", bound="RunConfig")
 
 
+@dataclass
 class RunConfig:
+    """The fields of how a run is run, shared by every config (they come first in its fields).
+    A subclass adds its own, each with a default."""
+
+    eval_every: int = 0  # validate every N steps (0 = only at the end)
+    seed: int = 0
+    threads: int = 1  # torch threads of the process
+    device: str = "cpu"
+    checkpoint_every: int = 1000
+    log_every: int = 10
+    resume: bool = True  # continue a run found in out_dir (bit-exact)
+    progress: bool = True  # the progress bar
+
     PRESETS: ClassVar[dict[str, dict[str, Any]]] = {}
     NON_SEMANTIC: ClassVar[tuple[str, ...]] = ("progress", "resume", "out_dir", "data_dir")
     DIGEST_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ()
 
     def to_dict(self) -> dict[str, Any]:
         """Every field, tuples as lists (the JSON form)."""
-        data = dataclasses.asdict(self)  # type: ignore[call-overload]
+        data = dataclasses.asdict(self)
         return {k: list(v) if isinstance(v, tuple) else v for k, v in data.items()}
 
     @classmethod
     def from_dict(cls: type[Config], data: dict[str, Any]) -> Config:
-        known = {f.name for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
+        known = {f.name for f in dataclasses.fields(cls)}
         unknown = sorted(set(data) - known)
         if unknown:
             raise ValueError(f"{cls.__name__}: unknown key(s) {unknown}; known: {sorted(known)}")
@@ -64,7 +78,7 @@ class RunConfig:
     def semantic_dict(self) -> dict[str, Any]:
         """The fields that change the result (NON_SEMANTIC left out, DIGEST_ONLY_WHEN_SET ones
         left out at their default)."""
-        defaults = {f.name: f.default for f in dataclasses.fields(self)}  # type: ignore[arg-type]
+        defaults = {f.name: f.default for f in dataclasses.fields(self)}
         return {k: v for k, v in self.to_dict().items() if k not in self.NON_SEMANTIC
                 and not (k in self.DIGEST_ONLY_WHEN_SET and v == defaults[k])}
 
