@@ -11,6 +11,7 @@ so Table 5's CMA+NVS rows and Table 6's reuse Table 3's CMA+NVS run.
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -107,7 +108,7 @@ def metric_columns(splits: Sequence[str] = SPLITS) -> list[str]:
     for split in splits:
         for metric in METRICS:
             columns += [f"paper_{split}_{metric}", f"ours_{split}_{metric}"]
-        columns.append(f"ours_{split}_SPL_sd")
+        columns += [f"ours_{split}_SPL_sd", f"ours_{split}_swapped_SR"]
     return columns
 
 
@@ -121,6 +122,9 @@ def metric_cells(runs: Sequence[RunRecord], paper: Mapping[str, Mapping[str, flo
             cells[f"paper_{split}_{metric}"] = paper[split][metric] if paper else None
             cells[f"ours_{split}_{metric}"] = mean_and_spread([r.metric(split, metric) for r in runs])[0]
         cells[f"ours_{split}_SPL_sd"] = mean_and_spread([r.metric(split, "SPL") for r in runs])[1]
+        # the control: each instruction swapped for one of another path of the same house (nan
+        # for a run evaluated before the control existed)
+        cells[f"ours_{split}_swapped_SR"] = mean_and_spread([r.metric(split, "swapped_SR") for r in runs])[0]
     return cells
 
 
@@ -142,7 +146,7 @@ SPLIT_SHORT = {"val_seen": "seen", "val_unseen": "unseen"}
 
 
 def markdown_metric_columns(splits: Sequence[str] = SPLITS) -> list[str]:
-    return [f"{SPLIT_SHORT[split]} {metric}" for split in splits for metric in METRICS]
+    return [f"{SPLIT_SHORT[split]} {metric}" for split in splits for metric in METRICS] + ["unseen swapped SR"]
 
 
 def markdown_metric_cells(row: Mapping[str, Any], splits: Sequence[str] = SPLITS) -> dict[str, str]:
@@ -156,6 +160,8 @@ def markdown_metric_cells(row: Mapping[str, Any], splits: Sequence[str] = SPLITS
             if metric == "SPL" and row.get("n_seeds", 1) > 1:
                 text += f" ± {row[f'ours_{split}_SPL_sd']:.1f}"
             cells[f"{SPLIT_SHORT[split]} {metric}"] = text + (f" ({paper:.1f})" if paper is not None else "")
+    swapped = row.get("ours_val_unseen_swapped_SR")
+    cells["unseen swapped SR"] = "-" if swapped is None or math.isnan(swapped) else f"{swapped:.1f}"
     return cells
 
 
