@@ -20,6 +20,7 @@ from altr.pretrain import (
     train,
 )
 from altr.pretrain.checkpoint import read_checkpoint
+from altr.training import weights_digest
 
 
 def _tiny(data_dir, out_dir, **overrides):
@@ -134,3 +135,25 @@ def test_bad_inputs_are_clear_errors(smoke_data_dir, tmp_path):
         train(_tiny(tmp_path / "nowhere", tmp_path / "o"))
     with pytest.raises(FileNotFoundError, match="checkpoint"):
         evaluate_checkpoint(tmp_path / "missing.pt", smoke_data_dir, "val_seen")
+
+
+def test_a_release_warm_starts_an_agent_with_its_projections(smoke_run, smoke_data_dir, tmp_path, capsys):
+    from altr.agents.config import AgentConfig
+    from altr.agents.trainer import AgentTask
+    from altr.pretrain.release import main as release_main
+    from altr.training import Distributed
+
+    out = tmp_path / "release"
+    assert release_main([str(smoke_run.out_dir), "--out", str(out), "--trained-by", "python -m altr.pretrain ..."]) == 0
+    record = json.loads((out / "release.json").read_text())
+    assert record["command"] == "python -m altr.pretrain ..." and record["val_auc"] == smoke_run.val_auc
+    assert record["config"]["data_dir"] == "" and "optimizer" not in torch.load(out / "checkpoint.pt")
+    assert weights_digest(load_pretrained(out).model) == weights_digest(load_pretrained(smoke_run.out_dir).model)
+    cfg = AgentConfig.preset("smoke", data_dir=str(smoke_data_dir), out_dir=str(tmp_path / "agent"), progress=False,
+                             warm_start="both", pretrained=str(out), warm_recipe="with-projections",
+                             move_input=smoke_run.config.move_input, feature_source=smoke_run.config.feature_source)
+    task = AgentTask(cfg, Distributed("cpu"))
+    task.build(None)
+    assert weights_digest(task.model.language) == weights_digest(load_pretrained(out).model.language)
+    assert release_main([str(tmp_path / "nothing"), "--out", str(out), "--trained-by", "x"]) == 2
+    assert "not a finished pre-training run" in capsys.readouterr().err
