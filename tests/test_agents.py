@@ -423,8 +423,9 @@ def test_committed_releases_load_and_match_their_config_digest():
     from altr.agents.release import config_digest, read_release
     from altr.training.checkpoint import state_digest
 
-    releases = sorted(p.parent for p in (Path(__file__).parent.parent / "docs" / "results").glob("*/*/checkpoint.pt")
+    released = sorted(p.parent for p in (Path(__file__).parent.parent / "docs" / "results").glob("*/*/checkpoint.pt")
                       if (p.parent / "release.json").is_file())
+    releases = [r for r in released if (r / "config.json").is_file()]  # agents (pre-training releases: test_pretrain)
     assert releases, "the headline real-data runs are released under docs/results/"
     for release in releases:
         record = read_release(release)

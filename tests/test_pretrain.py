@@ -157,3 +157,18 @@ def test_a_release_warm_starts_an_agent_with_its_projections(smoke_run, smoke_da
     assert weights_digest(task.model.language) == weights_digest(load_pretrained(out).model.language)
     assert release_main([str(tmp_path / "nothing"), "--out", str(out), "--trained-by", "x"]) == 2
     assert "not a finished pre-training run" in capsys.readouterr().err
+
+
+def test_committed_pretraining_releases_load_with_their_weights_digest():
+    from pathlib import Path
+
+    from altr.training.checkpoint import state_digest
+
+    released = sorted(p.parent for p in (Path(__file__).parent.parent / "docs" / "results").glob("*/pretrain-*/release.json"))
+    assert released, "the real-scale CMA+NVS pre-training is released under docs/results/"
+    for release in released:
+        record = json.loads((release / "release.json").read_text())
+        assert record["command"].startswith("python -m altr.pretrain ") and record["val_auc"], release
+        if (release / "checkpoint.pt").is_file():
+            assert state_digest(load_pretrained(release).model.state_dict()) == record["weights_digest"], release
+            assert load_encoders(release / "encoders").meta["move_input"] == record["config"]["move_input"]

@@ -1,0 +1,32 @@
+"""The transfer verdicts: rows gathered from released run names, every warm row paired with
+its agent's cold row, and the committed VERDICT.md what the released runs give."""
+
+from __future__ import annotations
+
+import json
+
+from paper_tables import transfer_verdict
+
+
+def _release(folder, name):
+    (folder / name).mkdir(parents=True)
+    (folder / name / "release.json").write_text(json.dumps({"val_metrics": {}}))
+
+
+def test_rows_and_comparisons_follow_the_run_names(tmp_path):
+    transfer, baseline = tmp_path / "transfer", tmp_path / "baseline"
+    for name in ("rcm-seed1", "rcm-seed0", "sf-seed0", "rcm-imitation-only-seed0"):
+        _release(baseline, name)
+    for name in ("rcm-both-paper-seed1", "rcm-both-paper-seed0", "rcm-none-lr1e-4-seed0", "pretrain-cma-nvs-seed0"):
+        _release(transfer, name)
+    rows = transfer_verdict.collect_rows(transfer, baseline)
+    assert {k: [p.name for p in v] for k, v in rows.items()} == {
+        "rcm-both-paper": ["rcm-both-paper-seed0", "rcm-both-paper-seed1"],
+        "rcm-none": ["rcm-seed0", "rcm-seed1"], "rcm-none-lr1e-4": ["rcm-none-lr1e-4-seed0"], "sf-none": ["sf-seed0"]}
+    assert transfer_verdict.comparisons(rows) == [
+        ("rcm-both-paper", "rcm-none", "rcm-both-paper beats rcm-none"),
+        ("rcm-both-paper", "rcm-none-lr1e-4", "rcm-both-paper beats rcm-none-lr1e-4 (both at the paper recipe's rate)")]
+
+
+def test_the_committed_verdicts_are_what_the_released_runs_give(real_data_dir):
+    assert transfer_verdict.main(["--data-dir", str(real_data_dir), "--check"]) == 0
