@@ -149,6 +149,10 @@ def test_a_release_warm_starts_an_agent_with_its_projections(smoke_run, smoke_da
     assert record["command"] == "python -m altr.pretrain ..." and record["val_auc"] == smoke_run.val_auc
     assert record["config"]["data_dir"] == "" and "optimizer" not in torch.load(out / "checkpoint.pt")
     assert weights_digest(load_pretrained(out).model) == weights_digest(load_pretrained(smoke_run.out_dir).model)
+    from altr.agents.release import write_index
+
+    index = write_index(out.parent).read_text()  # listed apart from agent releases, with its AUC
+    assert f"| [release](release/) | cma+nvs | {100 * smoke_run.val_auc['val_seen']:.1f} |" in index
     cfg = AgentConfig.preset("smoke", data_dir=str(smoke_data_dir), out_dir=str(tmp_path / "agent"), progress=False,
                              warm_start="both", pretrained=str(out), warm_recipe="with-projections",
                              move_input=smoke_run.config.move_input, feature_source=smoke_run.config.feature_source)
