@@ -1,10 +1,14 @@
 """The documentation's code runs as written: every Python block of README.md, CONTRIBUTING.md
-and docs/*.md is executed (one namespace per file, in order), and every `python -m MODULE
-[SUBCOMMAND] --flag` of their shell blocks names a module that exists and flags its parser
-knows (each command's `--help` must list them)."""
+and docs/*.md is executed (one namespace per file, in order), and every `python -m MODULE ...`
+line of their shell blocks is parsed by that module's own command line, as written: the
+module's main runs until its argument parser has accepted the line, and stops there (the
+training and reproduction the commands start are other tests' work). Data directories named
+`real` are the real data when present; the placeholders DATA, D and DIR name the embedded
+smoke world, and files a command reads are made empty beside it."""
 
 from __future__ import annotations
 
+import argparse
 import contextlib
 import io
 import re
@@ -12,6 +16,7 @@ import runpy
 import shlex
 import sys
 from functools import cache
+from pathlib import Path
 
 import pytest
 
@@ -76,3 +81,63 @@ def test_shell_commands_name_existing_modules_and_flags():
     unknown = [(doc, command, flag) for doc, command, flags in commands for flag in flags
                if flag not in _help(command)]
     assert not unknown, f"flags the commands do not accept: {unknown}"
+
+
+class _Parsed(Exception):
+    """Raised by the patched parse_args once a documented command line has parsed."""
+
+
+PLACEHOLDER_DIRS = ("DATA", "D", "DIR", "/path/to/data")
+
+
+def _as_run(words: list[str], smoke: str, files: Path) -> list[str] | None:
+    """The argument list of a documented line with its placeholders made real; None for a
+    line that names the real data where there is none."""
+    out = []
+    for word in words:
+        if word in PLACEHOLDER_DIRS:
+            word = smoke
+        elif word == "real" and not (REPO_ROOT.parent / "shared" / "data").is_dir():
+            return None
+        out.append(word)
+    for i, word in enumerate(out):  # files a command reads before it starts: make them exist
+        if word.endswith((".tsv", ".json")) and i and out[i - 1] in ("--source", "tsv") or word.startswith("tsv:"):
+            path = word.split(":", 1)[-1]
+            if not Path(path).exists() and not Path(path).is_absolute():
+                (files / Path(path).name).write_text("")
+                out[i] = word.replace(path, str(files / Path(path).name))
+    return out
+
+
+def test_every_documented_command_line_parses(smoke_data_dir, tmp_path, monkeypatch):
+    original = argparse.ArgumentParser.parse_args
+
+    def parse_then_stop(self, args=None, namespace=None):
+        result = original(self, args, namespace)
+        raise _Parsed(result)
+
+    monkeypatch.setattr(argparse.ArgumentParser, "parse_args", parse_then_stop)
+    checked, refused = 0, []
+    for name, body in blocks("bash"):
+        for line in body.replace("\\\n", " ").splitlines():
+            line = line.split("#", 1)[0].strip()
+            if not line.startswith("python -m ") or "[" in line or "|" in line:
+                continue  # usage synopses ([optional], a|b) are not command lines
+            words = _as_run(shlex.split(line)[2:], str(smoke_data_dir), tmp_path)
+            if words is None:
+                continue
+            module, *argv = words
+            monkeypatch.setattr(sys, "argv", [module, *argv])
+            err = io.StringIO()
+            try:
+                with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+                    runpy.run_module(module, run_name="__main__", alter_sys=False)
+            except _Parsed:
+                checked += 1
+                continue
+            except SystemExit as stop:
+                refused.append((name, line, stop.code, err.getvalue()[-300:]))
+                continue
+            refused.append((name, line, "returned without parsing", ""))
+    assert not refused, refused
+    assert checked >= 10
