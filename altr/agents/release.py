@@ -47,6 +47,8 @@ def release_run(run_dir: str | Path, out_dir: str | Path, command: str, *, weigh
     result = json.loads(result_path.read_text())
     state = read_checkpoint(run, CHECKPOINT_FORMAT, "altr agent")
     config = {**state["config"], "data_dir": "", "out_dir": ""}
+    if config.get("pretrained"):  # the pre-training run by name, not by where it lived on the training machine
+        config["pretrained"] = Path(config["pretrained"]).name
     out.mkdir(parents=True, exist_ok=True)
     if weights:
         torch.save({k: state[k] for k in KEPT if k in state} | {"config": config}, out / "checkpoint.pt")
