@@ -416,6 +416,71 @@ def test_a_release_evaluates_like_its_run_and_keeps_no_optimizer_state(sf_run, s
         release_run(tmp_path, tmp_path / "nothing", "x")
 
 
+def collapsed(trajectory) -> list[str]:
+    """The viewpoints of a results-format trajectory, heading-only entries merged."""
+    viewpoints = [step[0] for step in trajectory]
+    return viewpoints[:1] + [b for a, b in zip(viewpoints, viewpoints[1:]) if a != b]
+
+
+def test_the_followers_decoding_rule_stops_it_within_2_m_of_the_reference_path_length(sf_run, smoke_data_dir):
+    """Greedy decoding with stop_on_revisit (the follower's preset) never stands on a viewpoint
+    twice, and brings the smoke follower's mean path length to within 2 m of the reference
+    paths' on val unseen; without the rule it wanders longer."""
+    from altr.agents.evaluate import decoding_data, load_agent
+    from altr.agents.trainer import greedy_trajectories
+
+    assert sf_run.config.stop_on_revisit and not AgentConfig.preset("smoke", agent="rcm").stop_on_revisit
+    model, cfg, vocab = load_agent(sf_run.out_dir)
+    data = DataDir(smoke_data_dir)
+    instructions = data.instructions("val_unseen")[:200]
+    agent_data = decoding_data(cfg, vocab, data, ["val_unseen"])
+    reference = evaluate(data.world, instructions, [i.path for i in instructions])["PL"]
+    pl = {}
+    for rule in (True, False):
+        trajectories = greedy_trajectories(model, agent_data, instructions, dataclasses.replace(cfg, stop_on_revisit=rule))
+        paths = [collapsed(t["trajectory"]) for t in trajectories]
+        if rule:
+            assert all(len(set(p)) == len(p) for p in paths)
+        pl[rule] = evaluate(data.world, instructions, paths)["PL"]
+    assert abs(pl[True] - reference) <= 2.0, (pl, reference)
+    assert pl[False] > pl[True]
+
+
+def test_candidate_visited_marks_the_way_back(smoke_data_dir):
+    data = DataDir(smoke_data_dir)
+    table = FeatureTable(data.features("objects"), data.world, sorted(data.scans("train")), 64.0)
+    env = PanoramicEnv(data.world, table)
+    from altr.agents.env import Episode
+
+    instruction = data.instructions("train")[0]
+    obs = env.reset([Episode.from_instruction(instruction)])
+    assert not env.candidate_visited().any()
+    obs = env.step(np.array([int(obs.teacher[0])]))
+    back = env.candidate_visited()[0]
+    start = data.world.index_of(instruction.scan, instruction.path[0])
+    assert back.sum() == 1 and env._cand.index[0, int(np.flatnonzero(back)[0])] == start
+
+
+def test_redecode_rewrites_a_release_with_a_decoding_field_and_refuses_any_other(sf_run, smoke_data_dir, tmp_path):
+    from altr.agents.__main__ import main
+    from altr.agents.release import config_digest, read_release, redecode_release, release_run
+
+    release = release_run(sf_run.out_dir, tmp_path / "releases" / "sf", "python -m altr.agents ...")
+    before = read_release(release)
+    assert main(["redecode", str(release), "--data-dir", str(smoke_data_dir), "--set", "stop_on_revisit=false"]) == 0
+    after = read_release(release)
+    config = json.loads((release / "config.json").read_text())
+    assert config["stop_on_revisit"] is False and after["config_digest"] == config_digest(config) != before["config_digest"]
+    assert after["weights_digest"] == before["weights_digest"]
+    assert after["redecoded"][0]["changes"] == {"stop_on_revisit": False}
+    assert after["redecoded"][0]["replaced_val_metrics"] == before["val_metrics"]
+    assert after["val_metrics"]["val_unseen/PL"] > before["val_metrics"]["val_unseen/PL"]
+    rescored = evaluate_results_file(release / "results_val_unseen.json", "val_unseen", smoke_data_dir)
+    assert rescored["PL"] == pytest.approx(after["val_metrics"]["val_unseen/PL"])
+    with pytest.raises(ValueError, match=r"\['lr'\] change what the agent learns"):
+        redecode_release(release, smoke_data_dir, {"lr": 0.1}, "x")
+
+
 def test_committed_releases_load_and_match_their_config_digest():
     from pathlib import Path
 

@@ -8,20 +8,31 @@ python -m altr.agents evaluate RUN --split val_seen|val_unseen|test --data-dir D
 
 python -m altr.agents release RUN --out DIR --trained-by "the command that trained RUN"
 
+python -m altr.agents redecode RELEASE_DIR --data-dir D --set stop_on_revisit=true
+
 `train` runs single-process or one process per rank under torchrun and prints the result
 JSON (without the history) on rank 0. `evaluate` decodes greedily (one trajectory per
 instruction), writes FILE in the official results format and prints the metrics JSON of
-altr.eval; for `test` (no goals) FILE is the leaderboard submission and there is no score."""
+altr.eval; for `test` (no goals) FILE is the leaderboard submission and there is no score.
+`redecode` decodes a release again with a decoding field changed (AgentConfig.DECODING; the
+weights as trained) and rewrites its results files, metrics and config."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import shlex
 import sys
+from pathlib import Path
 
 from altr.agents.config import AGENTS, PRESETS, WARM_RECIPES, WARM_STARTS, AgentConfig
 from altr.data.locate import DATA_DIR_HELP, data_dir_argument, resolve_data_dir
-from altr.training.launcher import add_run_arguments, config_from_arguments, print_result
+from altr.training.launcher import (
+    add_run_arguments,
+    config_from_arguments,
+    print_result,
+    set_arguments,
+)
 
 
 def _train(args, parser) -> int:
@@ -46,6 +57,17 @@ def _evaluate(args) -> int:
     return 0
 
 
+def _redecode(args, parser, argv: list[str] | None) -> int:
+    from altr.agents.release import redecode_release, write_index
+
+    changes = set_arguments(args.set, parser)
+    command = "python -m altr.agents " + " ".join(map(shlex.quote, sys.argv[1:] if argv is None else argv))
+    record = redecode_release(args.release, resolve_data_dir(args.data_dir), changes, command)
+    print(json.dumps({"release": args.release, "val_metrics": record["val_metrics"]}, indent=1))
+    write_index(Path(args.release).parent)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m altr.agents", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -67,6 +89,11 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--out", required=True, help="the release directory; its parent's README.md lists every release")
     r.add_argument("--trained-by", required=True, help="the command that trained the run (recorded)")
     r.add_argument("--no-weights", action="store_true", help="report the run without its checkpoint")
+    d = sub.add_parser("redecode", help="decode a release again with a decoding field changed (weights as trained)")
+    d.add_argument("release", help="the release directory (its checkpoint.pt and release.json)")
+    d.add_argument("--data-dir", type=data_dir_argument, required=True, help=DATA_DIR_HELP)
+    d.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", required=True,
+                   help=f"a decoding field of AgentConfig: {', '.join(AgentConfig.DECODING)}")
     e.add_argument("--swap-instructions", action="store_true",
                    help="the control: each instruction's text swapped for one of another path of the same house")
     args = parser.parse_args(argv)
@@ -81,6 +108,8 @@ def main(argv: list[str] | None = None) -> int:
             out = release_run(args.run, args.out, args.trained_by, weights=not args.no_weights)
             print(f"released {args.run} as {out}; index {write_index(out.parent)}")
             return 0
+        if args.command == "redecode":
+            return _redecode(args, parser, argv)
         return _evaluate(args)
     except (ValueError, FileNotFoundError, KeyError) as err:
         print(f"error: {err}", file=sys.stderr)

@@ -25,6 +25,16 @@ Choices the paper leaves open (Sec. 5.2 / 6.1), stated once here:
   departure from pure student forcing; `sf_teacher_weight` > 0 adds a second one, a
   teacher-forced pass in every batch (loss: student CE + weight x teacher CE), which keeps
   one STOP label per demonstration in every batch.
+- SF decoding, `stop_on_revisit` (on for SF at every scale, off for RCM): greedy decoding
+  stops where the argmax would step back onto a viewpoint the agent has already stood on.
+  Student forcing labels every state with the shortest-path oracle's action, which never
+  stops away from the goal, so a lost follower learns to keep moving: on the real data 19 %
+  of its val-unseen episodes cycled until the step limit (PL 16.4 m against the reference's
+  9.5). Choice made on val seen, both SF seeds, by re-decoding the same weights (the rule
+  only cuts a greedy trajectory short, so it was measured exactly on the results files):
+  SPL 47.05 without the rule, 48.25 with it (SR 52.55 -> 51.15); Fried et al.'s 10-move
+  limit 47.9, third entry 47.8. RCM, whose rewards already teach it to stop: val-seen SR
+  48.6 -> 47.8 with it, so off.
 - Step order and move input (`move_input`): "previous" (the default) updates the
   navigator's state with the current panorama and the previous action before deciding, the
   order of Fried et al. and RCM, and pre-training's move input "previous"; "next" decides
@@ -107,8 +117,9 @@ class AgentConfig(RunConfig):
     view_dropout: float = 0.0
     proj_dim: int = 128
     value_hidden: int = 128
-    # Environment
+    # Environment and decoding
     max_steps: int = 20
+    stop_on_revisit: bool = False  # greedy decoding stops rather than step back onto a visited viewpoint
     # Optimisation
     batch_size: int = 64
     steps: int = 1_000_000
@@ -137,9 +148,13 @@ class AgentConfig(RunConfig):
     # Fields added after runs were cached: the run cache keys them only when they differ from
     # their default, so adding one does not retrain every cached run (paper_tables.run_cache).
     KEYED_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("train_data", "warm_recipe", "warm_projections",
-                                                      "frozen_encoder_steps")
+                                                      "frozen_encoder_steps", "stop_on_revisit")
     # Added after runs were released: a released run's config digest must not change.
-    DIGEST_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("warm_recipe", "warm_projections", "frozen_encoder_steps")
+    DIGEST_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("warm_recipe", "warm_projections", "frozen_encoder_steps",
+                                                       "stop_on_revisit")
+    # Fields that change how a trained agent decodes, not what it learns: a released run may be
+    # decoded again with them changed (python -m altr.agents redecode).
+    DECODING: ClassVar[tuple[str, ...]] = ("stop_on_revisit",)
     NON_SEMANTIC: ClassVar[tuple[str, ...]] = ("progress", "resume", "out_dir", "data_dir", "pretrained")
 
     def __post_init__(self) -> None:
@@ -257,6 +272,8 @@ AGENT_PRESETS: dict[tuple[str, str], dict[str, Any]] = {
     ("real", "sf"): dict(lr_decay_every=0),
     ("paper", "sf"): dict(optimizer="sgd", momentum=0.9),
 }
+for _scale in PRESETS:  # the follower's decoding rule (module docstring)
+    AGENT_PRESETS[(_scale, "sf")] = {**AGENT_PRESETS.get((_scale, "sf"), {}), "stop_on_revisit": True}
 
 
 def _defaults_are_valid() -> None:

@@ -156,6 +156,7 @@ class PanoramicEnv:
         self.stopped = np.zeros(len(episodes), dtype=bool)
         self.t = 0
         self.paths: list[list[str]] = [[e.start] for e in episodes]
+        self.visited: list[set[int]] = [{int(i)} for i in self.index]  # viewpoint indices stood on
         self.headings: list[list[float]] = [[float(e.heading)] for e in episodes]
         self.n_actions = np.zeros(len(episodes), dtype=np.int64)
         return self._observe()
@@ -219,12 +220,22 @@ class PanoramicEnv:
             self.index[b] = self._cand.index[b, k]
             self.heading[b] = self._cand.absolute_heading[b, k]
             self.here[b] = self._ids(self.scans[b])[self.index[b]]
+            self.visited[b].add(int(self.index[b]))
             self.paths[b].append(self.here[b])
             self.headings[b].append(float(self.heading[b]))
         self.t += 1
         moves = np.array([len(p) - 1 for p in self.paths])
         self.active = act & ~stop & (moves < self.max_steps)
         return self._observe()
+
+    def candidate_visited(self) -> np.ndarray:
+        """(B, K) bool: candidate k of agent b leads to a viewpoint b has already stood on
+        (the revisit rule of greedy decoding, AgentConfig.stop_on_revisit)."""
+        cand = self._cand
+        out = np.zeros(cand.mask.shape, dtype=bool)
+        for b, visited in enumerate(self.visited):
+            out[b] = cand.mask[b] & np.isin(cand.index[b], list(visited))
+        return out
 
     @property
     def done(self) -> bool:

@@ -11,6 +11,9 @@ A release directory holds
   validation metrics (SR, SPL, ... and the swapped-instruction control);
 - results_<split>.json: the run's greedy trajectories in the official results format.
 
+`redecode_release` decodes a release again with a decoding field changed (the weights as
+trained), recording the change and the metrics it replaced in release.json.
+
 `write_index` lists every release of a folder in its README.md, one row each."""
 
 from __future__ import annotations
@@ -62,6 +65,47 @@ def release_run(run_dir: str | Path, out_dir: str | Path, command: str, *, weigh
         if source.is_file():
             shutil.copyfile(source, out / results_file_name(split))
     return out
+
+
+def redecode_release(release_dir: str | Path, data_dir: str | Path, changes: dict[str, Any], command: str) -> dict:
+    """Decode a released run again with decoding fields changed (AgentConfig.DECODING): the
+    weights stay as trained; checkpoint.pt's and config.json's config, the results files and
+    the metrics are rewritten, and release.json records the change beside the metrics it
+    replaced ("redecoded"). Returns the new release record."""
+    from altr.agents.evaluate import decoding_data, load_agent, split_instructions
+    from altr.agents.trainer import final_split_metrics, write_results_file
+    from altr.data import DataDir
+    from altr.training import git_revision, revision_label, torch_threads
+
+    release = Path(release_dir)
+    record = read_release(release)
+    not_decoding = sorted(set(changes) - set(AgentConfig.DECODING))
+    if not_decoding:
+        raise ValueError(f"redecode changes only decoding fields {list(AgentConfig.DECODING)}; "
+                         f"{not_decoding} change what the agent learns (train it again)")
+    if not (release / "checkpoint.pt").is_file():
+        raise FileNotFoundError(f"{release / 'checkpoint.pt'}: a release without weights cannot be decoded again")
+    model, cfg, vocab = load_agent(release)
+    config = {**cfg.to_dict(), **changes}
+    cfg = AgentConfig.from_dict(config)  # validated
+    data = DataDir(data_dir)
+    agent_data = decoding_data(cfg, vocab, data, list(cfg.val_splits))
+    metrics: dict[str, float] = {}
+    with torch.no_grad(), torch_threads(cfg.threads):
+        for split in cfg.val_splits:
+            split_metrics, trajectories = final_split_metrics(model, agent_data, split_instructions(data, split), cfg)
+            metrics.update({f"{split}/{k}": v for k, v in split_metrics.items()})
+            write_results_file(release / results_file_name(split), trajectories)
+    config = cfg.to_dict()
+    state = torch.load(release / "checkpoint.pt", map_location="cpu", weights_only=False)
+    torch.save({**state, "config": config}, release / "checkpoint.pt")
+    (release / CONFIG_NAME).write_text(json.dumps(config, indent=1))
+    history = [*record.get("redecoded", []), {"changes": changes, "command": command,
+                                               "git_revision": revision_label(git_revision()),
+                                               "replaced_val_metrics": record.get("val_metrics", {})}]
+    record = {**record, "config_digest": config_digest(config), "val_metrics": metrics, "redecoded": history}
+    (release / RELEASE_NAME).write_text(json.dumps(record, indent=1))
+    return record
 
 
 def read_release(release_dir: str | Path) -> dict[str, Any]:

@@ -2,7 +2,8 @@
 
 Modes: "teacher" follows the teacher's actions (behaviour cloning), "sample" draws each
 action from the policy with a caller-owned torch.Generator (student forcing, policy
-gradient), "greedy" takes the most probable action (evaluation). In every mode the record
+gradient), "greedy" takes the most probable action (evaluation; with `stop_on_revisit`, a
+move back onto a viewpoint already stood on becomes STOP). In every mode the record
 holds the logits, the chosen and the teacher actions (columns: 0 = STOP, k + 1 = candidate
 k), log-probabilities, entropies, values and the acting mask, each (B, T)."""
 
@@ -35,7 +36,7 @@ class Rollout:
 
 
 def rollout(model: Navigator, env: PanoramicEnv, episodes: Sequence[Episode], tokens: Tensor, lengths: Tensor,
-            mode: str, *, generator: torch.Generator | None = None) -> Rollout:
+            mode: str, *, generator: torch.Generator | None = None, stop_on_revisit: bool = False) -> Rollout:
     import time
 
     if mode not in MODES:
@@ -72,6 +73,10 @@ def rollout(model: Navigator, env: PanoramicEnv, episodes: Sequence[Episode], to
             cols = teacher_cols
         elif mode == "greedy":
             cols = out.logits.argmax(-1)
+            if stop_on_revisit and obs.candidate_mask.shape[1]:
+                visited = torch.as_tensor(env.candidate_visited(), device=device)
+                back = (cols > 0) & visited.gather(1, (cols - 1).clamp(min=0)[:, None]).squeeze(1)
+                cols = torch.where(back, torch.zeros_like(cols), cols)
         else:
             cols = torch.multinomial(probs.detach().cpu(), 1, generator=generator).squeeze(-1).to(device)
         cols = torch.where(active, cols, torch.zeros_like(cols))

@@ -367,18 +367,11 @@ class AgentTask(TrainingTask):
         split, as "<split>/<metric>", and the swapped-instruction control's SR and SPL
         ("<split>/swapped_SR", altr.agents.controls); the greedy trajectories are kept for
         `finish`, which writes them as official results files."""
-        from altr.agents.controls import swapped_within_house
-        from altr.eval import evaluate
-
         out: dict[str, float] = {}
         self.final_trajectories: dict[str, list[dict]] = {}
         for split, instr in self.val_instr.items():
-            trajectories = greedy_trajectories(self.model, self.agent_data, instr, self.cfg)
-            metrics = evaluate(self.agent_data.data.world, instr, [t["trajectory"] for t in trajectories])
-            out.update({f"{split}/{k}": float(v) for k, v in metrics.items()})
-            self.final_trajectories[split] = trajectories
-            swapped = greedy_metrics(self.model, self.agent_data, swapped_within_house(instr), self.cfg)
-            out.update({f"{split}/swapped_{k}": float(swapped[k]) for k in ("SR", "SPL")})
+            metrics, self.final_trajectories[split] = final_split_metrics(self.model, self.agent_data, instr, self.cfg)
+            out.update({f"{split}/{k}": v for k, v in metrics.items()})
         return out, {}
 
     def finish(self, state: Mapping[str, Any], out_dir: Path) -> None:
@@ -414,7 +407,8 @@ def greedy_trajectories(model: Navigator, agent_data: AgentData, instructions: S
             chunk = instructions[start : start + batch_size]
             tokens, lengths = encode(agent_data.vocab, instruction_texts(chunk, cfg), cfg.max_tokens)
             episodes = [Episode.from_instruction(i, with_goal=with_goals) for i in chunk]
-            rollout(model, agent_data.env, episodes, tokens.to(device), lengths.to(device), "greedy")
+            rollout(model, agent_data.env, episodes, tokens.to(device), lengths.to(device), "greedy",
+                    stop_on_revisit=cfg.stop_on_revisit)
             out.extend(agent_data.env.trajectories())
     finally:
         model.train(was_training)
@@ -426,6 +420,20 @@ def greedy_metrics(model: Navigator, agent_data: AgentData, instructions: Sequen
 
     trajectories = greedy_trajectories(model, agent_data, instructions, cfg)
     return evaluate(agent_data.data.world, instructions, [t["trajectory"] for t in trajectories])
+
+
+def final_split_metrics(model: Navigator, agent_data: AgentData, instructions: Sequence,
+                        cfg: AgentConfig) -> tuple[dict[str, float], list[dict]]:
+    """Every metric of altr.eval on one split's greedy trajectories, the swapped-instruction
+    control's SR and SPL ("swapped_SR", "swapped_SPL"), and the trajectories."""
+    from altr.agents.controls import swapped_within_house
+    from altr.eval import evaluate
+
+    trajectories = greedy_trajectories(model, agent_data, instructions, cfg)
+    metrics = evaluate(agent_data.data.world, instructions, [t["trajectory"] for t in trajectories])
+    swapped = greedy_metrics(model, agent_data, swapped_within_house(instructions), cfg)
+    return ({**{k: float(v) for k, v in metrics.items()},
+             **{f"swapped_{k}": float(swapped[k]) for k in ("SR", "SPL")}}, trajectories)
 
 
 @dataclass

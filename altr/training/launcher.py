@@ -85,6 +85,17 @@ def parse_value(text: str) -> Any:
         return text
 
 
+def set_arguments(items: list[str], parser: argparse.ArgumentParser) -> dict[str, Any]:
+    """The fields of repeated `--set KEY=VALUE` arguments (values as `parse_value` reads them)."""
+    fields = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep:
+            parser.error(f"--set expects KEY=VALUE, got {item!r}")
+        fields[key] = parse_value(value)
+    return fields
+
+
 def add_run_arguments(parser: argparse.ArgumentParser, presets: Any, what: str, *, data_required: bool = True,
                       out_required: bool = True) -> None:
     """The shared arguments of one run (module docstring); `what` names the config class."""
@@ -116,11 +127,7 @@ def config_from_arguments(cls: type[C], args: argparse.Namespace, parser: argpar
     common = {"data_dir": data_dir, "out_dir": args.out, "steps": args.steps, "seed": args.seed,
               "device": args.device, "threads": args.threads}
     overrides.update({k: v for k, v in {**common, **named}.items() if v is not None})
-    for item in args.set:
-        key, sep, value = item.partition("=")
-        if not sep:
-            parser.error(f"--set expects KEY=VALUE, got {item!r}")
-        overrides[key] = parse_value(value)
+    overrides.update(set_arguments(args.set, parser))
     factory: Any = cls
     if args.config:
         if args.scale:
