@@ -3,12 +3,13 @@ a better agent? Reads released runs (altr.agents release) named
 `<agent>-<warm>-<recipe>-seed<k>` in `docs/results/real-transfer/` and the cold baselines
 (`<agent>-seed<k>` of `docs/results/real-agents-line-of-sight/`), pairs every warm-started row
 with the cold row of its agent episode by episode on val unseen (altr.eval.paired), and
-writes VERDICT.md and verdict.json beside the runs.
+writes VERDICT.md and verdict.json beside the runs and the summary table of docs/results.md
+(between its `<!-- transfer table -->` markers).
 
     python -m paper_tables.transfer_verdict [--data-dir real] [--check]
 
-`--check` rewrites nothing and exits 1 when the committed VERDICT.md differs from what the
-runs give now (the test does this). Recipes are compared on val seen (the split that
+`--check` rewrites nothing and exits 1 when the committed VERDICT.md or summary table differs
+from what the runs give now (the test does this). Recipes are compared on val seen (the split that
 chooses); the verdict is read on val unseen.
 """
 
@@ -26,6 +27,7 @@ from altr.agents.release import read_release, short_revision
 from altr.data.locate import DATA_DIR_HELP, data_dir_argument, resolve_data_dir
 from altr.eval.compare import compare_runs
 from altr.paths import REPO_ROOT
+from paper_tables.paper_numbers import TABLE5_TASK_ABLATION
 
 TRANSFER_DIR = REPO_ROOT / "docs" / "results" / "real-transfer"
 BASELINE_DIR = REPO_ROOT / "docs" / "results" / "real-agents-line-of-sight"
@@ -35,6 +37,15 @@ BASELINE_NAME = re.compile(r"^(?P<agent>rcm|sf)-seed(?P<seed>\d+)$")
 # (row A, row B, claim): every warm-started row against its agent's cold baseline, and the
 # paper's recipe against the cold agent at the paper recipe's rate (the rate apart).
 RATE_CONTROL = {"rcm-both-paper": "rcm-none-lr1e-4"}
+RESULTS_DOC = REPO_ROOT / "docs" / "results.md"
+TABLE_START, TABLE_END = "<!-- transfer table -->", "<!-- end transfer table -->"
+AGENT_LABELS = {"rcm": "RCM", "sf": "Speaker-Follower"}
+RECIPE_LABELS = {"paper": "every parameter at a tenth of the cold rate (the paper's recipe)",
+                 "split-lr": "new layers at the cold rate, encoders at a tenth",
+                 "same-lr": "every parameter at the cold rate",
+                 "freeze-then-tune": "encoders frozen for a third of the run, then at a tenth",
+                 "with-projections": "split-lr, the text query from the CMA projections",
+                 "lr1e-4": "at 1e-4, the paper recipe's rate"}
 
 
 def collect_rows(transfer_dir: Path = TRANSFER_DIR, baseline_dir: Path = BASELINE_DIR) -> dict[str, list[Path]]:
@@ -104,7 +115,51 @@ def build(data_dir: Path, transfer_dir: Path = TRANSFER_DIR, baseline_dir: Path 
         lines.append(f"| {r['claim']} | {r['a']['seeds']}, {r['b']['seeds']} | {spl['mean']:+.1f} "
                      f"[{spl['low']:+.1f}, {spl['high']:+.1f}] | {sr['mean']:+.1f} [{sr['low']:+.1f}, {sr['high']:+.1f}] "
                      f"| {p_values} | **{r['verdict']}** |")
-    return "\n".join(lines) + "\n", {"comparisons": results, "rows": {k: [r.name for r in v] for k, v in rows.items()}}
+    return "\n".join(lines) + "\n", {"comparisons": results, "rows": {k: [r.name for r in v] for k, v in rows.items()},
+                                      "summary": summary_table(rows, results)}
+
+
+def row_label(name: str) -> str:
+    agent, warm, *recipe = name.split("-", 2)
+    label = AGENT_LABELS[agent] + (", no pre-training" if warm == "none" else f", warm start from CMA+NVS ({warm})")
+    return label + (f": {RECIPE_LABELS.get(recipe[0], recipe[0])}" if recipe else "")
+
+
+def summary_table(rows: dict[str, list[Path]], results: list[dict]) -> str:
+    """The rows with the paper's beside them and the claims, for docs/results.md."""
+    lines = ["| row (val seen chooses, val unseen judges) | seeds | val seen SR / SPL | val unseen SR / SPL "
+             "| val unseen PL | swapped-instruction SR (unseen) |", "|---|---|---|---|---|---|"]
+    paper_keys = {"rcm": "rcm", "sf": "speaker_follower"}
+    for agent in AGENT_LABELS:
+        names = sorted((n for n in rows if n.startswith(f"{agent}-")), key=lambda n: (n.split("-")[1] != "none", n))
+        for name in names:
+            runs = rows[name]
+            m = lambda key, runs=runs: _mean_sd(_seed_metric(runs, key))  # noqa: E731
+            lines.append(f"| {row_label(name)} | {len(runs)} | {m('val_seen/SR')} / {m('val_seen/SPL')} | "
+                         f"{m('val_unseen/SR')} / {m('val_unseen/SPL')} | {m('val_unseen/PL')} | "
+                         f"{m('val_unseen/swapped_SR')} |")
+        if names:
+            cold, warm = (TABLE5_TASK_ABLATION[(paper_keys[agent], cma, cma)] for cma in (False, True))
+            cell = lambda p, s: f"{p[s]['SR']} / {p[s]['SPL']}"  # noqa: E731
+            lines.append(f"| the paper's {AGENT_LABELS[agent]}: none ; CMA+NVS | | {cell(cold, 'val_seen')} ; "
+                         f"{cell(warm, 'val_seen')} | {cell(cold, 'val_unseen')} ; {cell(warm, 'val_unseen')} | "
+                         f"{cold['val_unseen']['PL']} ; {warm['val_unseen']['PL']} | |")
+    lines += ["", "| claim (val unseen) | seeds (A, B) | SPL A - B [95% interval] | SR A - B [95% interval] | verdict |",
+              "|---|---|---|---|---|"]
+    for r in results:
+        spl, sr = r["SPL_difference"], r["SR_difference"]
+        lines.append(f"| {r['claim']} | {r['a']['seeds']}, {r['b']['seeds']} | {spl['mean']:+.1f} "
+                     f"[{spl['low']:+.1f}, {spl['high']:+.1f}] | {sr['mean']:+.1f} [{sr['low']:+.1f}, {sr['high']:+.1f}] "
+                     f"| **{r['verdict']}** |")
+    return "\n".join(lines)
+
+
+def with_summary(doc: str, table: str) -> str:
+    """`doc` with `table` between its transfer-table markers."""
+    if TABLE_START not in doc or TABLE_END not in doc:
+        raise ValueError(f"{RESULTS_DOC}: no {TABLE_START} ... {TABLE_END} markers for the transfer table")
+    start, end = doc.index(TABLE_START) + len(TABLE_START), doc.index(TABLE_END)
+    return doc[:start] + "\n" + table + "\n" + doc[end:]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -113,16 +168,21 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--check", action="store_true", help="compare with the committed VERDICT.md, write nothing")
     args = parser.parse_args(argv)
     text, numbers = build(resolve_data_dir(args.data_dir))
+    summary = numbers.pop("summary")
     target = TRANSFER_DIR / "VERDICT.md"
+    doc = RESULTS_DOC.read_text()
     if args.check:
-        if not target.is_file() or target.read_text() != text:
-            print(f"{target}: differs from what the released runs give now; rerun "
-                  "`python -m paper_tables.transfer_verdict`", file=sys.stderr)
-            return 1
+        for path, stale in ((target, not target.is_file() or target.read_text() != text),
+                            (RESULTS_DOC, with_summary(doc, summary) != doc)):
+            if stale:
+                print(f"{path}: differs from what the released runs give now; rerun "
+                      "`python -m paper_tables.transfer_verdict`", file=sys.stderr)
+                return 1
         return 0
     TRANSFER_DIR.mkdir(parents=True, exist_ok=True)
     target.write_text(text)
     (TRANSFER_DIR / "verdict.json").write_text(json.dumps(numbers, indent=1))
+    RESULTS_DOC.write_text(with_summary(doc, summary))
     print(text)
     return 0
 

@@ -419,7 +419,7 @@ def test_a_release_evaluates_like_its_run_and_keeps_no_optimizer_state(sf_run, s
 def collapsed(trajectory) -> list[str]:
     """The viewpoints of a results-format trajectory, heading-only entries merged."""
     viewpoints = [step[0] for step in trajectory]
-    return viewpoints[:1] + [b for a, b in zip(viewpoints, viewpoints[1:]) if a != b]
+    return viewpoints[:1] + [b for a, b in zip(viewpoints, viewpoints[1:], strict=False) if a != b]
 
 
 def test_the_followers_decoding_rule_stops_it_within_2_m_of_the_reference_path_length(sf_run, smoke_data_dir):

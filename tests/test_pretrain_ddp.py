@@ -1,10 +1,11 @@
 """The trainer under DistributedDataParallel: 2 CPU processes (gloo) end with bitwise
-identical weights, and the checkpoint holds those weights."""
+identical weights, the checkpoint holds those weights, and 2 ranks with half batches train
+as 1 rank with the whole batch."""
 
 from __future__ import annotations
 
 import pytest
-from support.ranks import spawn_ranks
+from support.ranks import assert_same_changes, spawn_ranks
 
 from altr.pretrain import PretrainConfig, load_pretrained, train
 from altr.pretrain.checkpoint import read_checkpoint
@@ -24,3 +25,18 @@ def test_two_ranks_hold_identical_weights(smoke_data_dir, tmp_path):
     assert len(digests) == 2 and digests[0] == digests[1]
     assert weights_digest(load_pretrained(tmp_path).model) == digests[0]
     assert state["history"][-1]["pairs_per_s"] > 0
+
+
+@pytest.mark.slow
+def test_two_ranks_with_half_batches_train_as_one_rank_with_the_whole_batch(smoke_data_dir, tmp_path):
+    """The gradient of the global batch's mean (pairs for CMA, path steps for NVS), whatever
+    the number of ranks: without the global normalisation the runs part by up to 10 %. Plain
+    SGD with a large rate, so that a weight's change is its gradient's."""
+    common = dict(data_dir=str(smoke_data_dir), steps=3, batch_instructions=4, checkpoint_every=3, log_every=1,
+                  val_max_instructions=8, progress=False, text_hidden=8, text_out=8, visual_hidden=8, attn_dim=8,
+                  cross_dim=8, optimizer="sgd", momentum=0.0, lr=0.5, grad_clip=0.0, view_dropout=0.0)
+    train(PretrainConfig.preset("smoke", out_dir=str(tmp_path / "start"), **{**common, "lr": 0.0}))
+    train(PretrainConfig.preset("smoke", out_dir=str(tmp_path / "one"), **common))
+    spawn_ranks(train, PretrainConfig.preset("smoke", out_dir=str(tmp_path / "two"), **common))
+    one, two, start = (load_pretrained(tmp_path / name).model.state_dict() for name in ("one", "two", "start"))
+    assert_same_changes(two, one, start)

@@ -77,6 +77,7 @@ def redecode_release(release_dir: str | Path, data_dir: str | Path, changes: dic
     from altr.data import DataDir
     from altr.training import git_revision, revision_label, torch_threads
 
+    revision = revision_label(git_revision())  # the code that decodes, read before any of it runs
     release = Path(release_dir)
     record = read_release(release)
     not_decoding = sorted(set(changes) - set(AgentConfig.DECODING))
@@ -101,7 +102,7 @@ def redecode_release(release_dir: str | Path, data_dir: str | Path, changes: dic
     torch.save({**state, "config": config}, release / "checkpoint.pt")
     (release / CONFIG_NAME).write_text(json.dumps(config, indent=1))
     history = [*record.get("redecoded", []), {"changes": changes, "command": command,
-                                               "git_revision": revision_label(git_revision()),
+                                               "git_revision": revision,
                                                "replaced_val_metrics": record.get("val_metrics", {})}]
     record = {**record, "config_digest": config_digest(config), "val_metrics": metrics, "redecoded": history}
     (release / RELEASE_NAME).write_text(json.dumps(record, indent=1))

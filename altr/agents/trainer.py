@@ -317,20 +317,24 @@ class AgentTask(TrainingTask):
                 imitation: Rollout | None = None) -> dict[str, torch.Tensor]:
         cfg = self.cfg
         assert record.teacher is not None
+        # Each mean over acting steps as this rank's share of the global batch's mean
+        # (Distributed.global_mean; the advantage's spread stays per rank).
+        share = lambda loss, mask: self.dist.global_mean(loss, float(mask.sum()))  # noqa: E731
         if phase == "bc" or (phase == "sf" and imitation is None):
-            return {"loss": imitation_loss(record.logits, record.teacher, record.mask)}
+            return {"loss": share(imitation_loss(record.logits, record.teacher, record.mask), record.mask)}
         if phase == "sf":
             assert imitation is not None and imitation.teacher is not None
-            return {"loss": imitation_loss(record.logits, record.teacher, record.mask)
-                    + cfg.sf_teacher_weight * imitation_loss(imitation.logits, imitation.teacher, imitation.mask)}
+            teacher = imitation_loss(imitation.logits, imitation.teacher, imitation.mask)
+            return {"loss": share(imitation_loss(record.logits, record.teacher, record.mask), record.mask)
+                    + cfg.sf_teacher_weight * share(teacher, imitation.mask)}
         returns = discounted_returns(rewards, record.mask, cfg.gamma)
         parts = reinforce_losses(record.log_probs, record.entropy, record.values, returns, record.mask,
                                  standardise=phase == "mixed")
-        pg = parts["policy"] + cfg.value_coef * parts["value"] - cfg.entropy_coef * parts["entropy"]
+        pg = share(parts["policy"] + cfg.value_coef * parts["value"] - cfg.entropy_coef * parts["entropy"], record.mask)
         if phase == "pg":
             return {"loss": pg}
         assert imitation is not None and imitation.teacher is not None
-        il = imitation_loss(imitation.logits, imitation.teacher, imitation.mask)
+        il = share(imitation_loss(imitation.logits, imitation.teacher, imitation.mask), imitation.mask)
         return {"loss": cfg.il_weight * il + cfg.pg_weight * pg}
 
     def scalar_names(self) -> list[str]:

@@ -141,11 +141,19 @@ def format_training(diag: dict[str, float]) -> str:
             f"{diag['loss_floor_cma']:.4f}")
 
 
-def batch_losses(out: dict[str, torch.Tensor], labels: torch.Tensor, cfg: PretrainConfig) -> dict[str, torch.Tensor]:
-    """{"loss", and "cma" / "nvs" for the trained tasks} from the model's outputs."""
+def batch_losses(out: dict[str, torch.Tensor], labels: torch.Tensor, cfg: PretrainConfig,
+                 dist: Distributed | None = None) -> dict[str, torch.Tensor]:
+    """{"loss", and "cma" / "nvs" for the trained tasks} from the model's outputs; with
+    several ranks each task's mean is this rank's share of the global batch's mean
+    (Distributed.global_mean), the pairs and the path steps of shards differing in number."""
     pos_weight = float(sum(cfg.negative_counts().values())) if cfg.balance_classes else 1.0
     l_cma = alignment_loss(out["cma_logits"], labels, pos_weight) if "cma" in cfg.tasks else None
     l_nvs = info_nce(out["nvs_logits"], out["nvs_candidate_mask"], out["nvs_row_mask"]) if "nvs" in cfg.tasks else None
+    if dist is not None and dist.world > 1:
+        if l_cma is not None:
+            l_cma = dist.global_mean(l_cma, labels.numel())
+        if l_nvs is not None:
+            l_nvs = dist.global_mean(l_nvs, float(out["nvs_row_mask"].sum()))
     losses = {"loss": combined_loss(l_cma, l_nvs, cfg.alpha)}
     if l_cma is not None:
         losses["cma"] = l_cma
@@ -154,11 +162,12 @@ def batch_losses(out: dict[str, torch.Tensor], labels: torch.Tensor, cfg: Pretra
     return losses
 
 
-def pair_losses(trained: torch.nn.Module, batch: PairBatch, cfg: PretrainConfig) -> dict[str, torch.Tensor]:
+def pair_losses(trained: torch.nn.Module, batch: PairBatch, cfg: PretrainConfig,
+                dist: Distributed | None = None) -> dict[str, torch.Tensor]:
     """One batch through the (possibly DDP-wrapped) model to its losses: the per-step body of
     pre-training, kept in one place so that changes to the forward call stay local."""
     out = trained(*batch.model_inputs(), cma="cma" in cfg.tasks, nvs="nvs" in cfg.tasks)
-    return batch_losses(out, batch.labels, cfg)
+    return batch_losses(out, batch.labels, cfg, dist)
 
 
 class PretrainTask(TrainingTask):
@@ -245,7 +254,7 @@ class PretrainTask(TrainingTask):
         batch = collate([self.groups[i] for i in chosen], self.table, self.geometry).to(self.dist.device)
         t1 = time.perf_counter()
         torch.manual_seed(dropout_seed(cfg, self.step, self.dist.rank))
-        losses = pair_losses(self.trained, batch, cfg)
+        losses = pair_losses(self.trained, batch, cfg, self.dist)
         self.optimizer.zero_grad(set_to_none=True)
         losses["loss"].backward()
         if cfg.grad_clip > 0:

@@ -52,6 +52,17 @@ class Distributed:
         dist.all_reduce(t)
         return (t / self.world).tolist()
 
+    def global_mean(self, local_mean: torch.Tensor, count: float) -> torch.Tensor:
+        """This rank's share of a mean over the items of every rank's shard: `local_mean` (over
+        this rank's `count` items) times count / (mean count over ranks). Averaging gradients
+        over ranks (DDP, AgentTask) then gives the gradient of the global batch's mean, as one
+        process with the whole batch would, not the mean of per-rank means (which weighs an
+        item by 1 / its shard's count). Identity on one process."""
+        if self.world == 1:
+            return local_mean
+        mean_count = self.mean([float(count)])[0]
+        return local_mean * (float(count) / mean_count) if mean_count > 0 else local_mean
+
     def gather(self, value: Any) -> list[Any]:
         """`value` of every rank, in rank order."""
         if self.world == 1:

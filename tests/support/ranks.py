@@ -8,6 +8,7 @@ import socket
 from collections.abc import Callable
 from typing import Any
 
+import torch
 import torch.multiprocessing as mp
 
 
@@ -27,3 +28,17 @@ def spawn_ranks(train: Callable[[Any], Any], cfg: Any, world: int = 2) -> None:
     """`train(cfg)` in `world` processes that form one gloo group; raises if a rank fails.
     `train` must be importable (a module-level function) and `cfg` picklable."""
     mp.spawn(_rank_main, args=(world, free_port(), train, cfg), nprocs=world, join=True)
+
+
+def assert_same_changes(two: dict[str, torch.Tensor], one: dict[str, torch.Tensor], start: dict[str, torch.Tensor],
+                        rtol: float = 1e-2) -> None:
+    """Each floating tensor's change from `start` under 2 ranks within `rtol` of its largest
+    change under 1 rank (measured: 1e-3 or less with the global normalisation of
+    Distributed.global_mean, 0.1-0.15 without it)."""
+    for name, initial in start.items():
+        if not initial.is_floating_point():
+            continue
+        change = one[name] - initial
+        scale = float(change.abs().max())
+        if scale > 0:
+            assert float((two[name] - initial - change).abs().max()) <= rtol * scale, name
