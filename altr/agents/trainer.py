@@ -33,6 +33,7 @@ from altr.agents.warm_start import encoder_parameters, load_projections
 from altr.data.orientation import MOVE_DIM
 from altr.models import LanguageEncoderConfig, VisualEncoderConfig, load_encoders
 from altr.training import Distributed, TrainingTask, train_config
+from altr.training.inputs import epoch_order, normalise_visual_features
 
 CHECKPOINT_FORMAT = "altr-agent/1"
 SWAPPED_KEYS = ("swapped_SR", "swapped_SPL")  # the swapped-instruction control (altr.agents.controls)
@@ -198,7 +199,6 @@ class AgentTask(TrainingTask):
         model.train()
 
     def _fresh_model(self, data, vocab, table, warm, orientations) -> Navigator:
-        from altr.pretrain.trainer import feature_normalisation
 
         cfg = self.cfg
         vectors = None
@@ -224,9 +224,7 @@ class AgentTask(TrainingTask):
             if cfg.warm_projections:
                 load_projections(model, cfg.pretrained)
         if not cfg.warm_visual():
-            norm = feature_normalisation(table, data.world, sorted({i.scan for i in self.train_instr}), cfg.feature_norm)
-            if norm is not None:
-                model.visual.set_feature_normalisation(*norm)
+            normalise_visual_features(model.visual, table, data.world, self.train_instr, cfg.feature_norm)
         return model
 
     def _val(self, data, split: str) -> list:
@@ -234,8 +232,7 @@ class AgentTask(TrainingTask):
         return instr[: self.cfg.val_max_instructions] if self.cfg.val_max_instructions else instr
 
     def _order(self) -> np.ndarray:
-        rng = np.random.Generator(np.random.PCG64([self.cfg.seed, self.epoch]))
-        return rng.permutation(len(self.train_instr))
+        return epoch_order(self.cfg.seed, self.epoch, len(self.train_instr))
 
     def state_dict(self) -> dict[str, Any]:
         return {"navigator_config": self.model.cfg.to_dict(), "vocab": list(self.vocab.tokens),

@@ -57,6 +57,7 @@ from altr.training import (
     train_config,
     weights_digest,
 )
+from altr.training.inputs import epoch_order, normalise_visual_features
 
 ENCODERS_DIR = "encoders"
 RESULT_NAME = "result.json"
@@ -99,20 +100,6 @@ def model_config(cfg: PretrainConfig, vocab_size: int, feature_dim: int) -> TwoT
         cross_dim=cfg.cross_dim, nvs_ks=cfg.nvs_ks, cosine=cfg.cosine, temperature=cfg.temperature,
         nvs_target=cfg.nvs_target,
     )
-
-
-def feature_normalisation(table, world, scans, mode: str) -> tuple[np.ndarray, np.ndarray] | None:
-    """(mean, std) for VisualEncoder.set_feature_normalisation from the train scans' views:
-    "per_dim" standardises each dimension; "global" divides every dimension by one scale,
-    the root mean square of all entries (zero stays zero: an absent object is not shifted
-    into a value, and a rare category is not blown up to tens of units); "none" = None."""
-    if mode == "none":
-        return None
-    mean, std = table.statistics(world, scans)
-    if mode == "per_dim":
-        return mean, std
-    rms = float(np.sqrt(np.mean(std**2 + mean**2)))
-    return np.zeros_like(mean), np.full_like(std, rms if rms > 0 else 1.0)
 
 
 def dropout_seed(cfg: PretrainConfig, step: int, rank: int) -> int:
@@ -196,10 +183,8 @@ class PretrainTask(TrainingTask):
         vectors = None if saved else data.word_vectors(vocab, dim=cfg.embed_dim)[0]
         model = TwoTowerModel(mcfg, view_orientations(), generator=torch.Generator().manual_seed(cfg.seed),
                               word_vectors=vectors)
-        norm = None if saved else feature_normalisation(table, data.world, sorted({i.scan for i in train_instr}),
-                                                        cfg.feature_norm)
-        if norm is not None:
-            model.visual.set_feature_normalisation(*norm)
+        if not saved:
+            normalise_visual_features(model.visual, table, data.world, train_instr, cfg.feature_norm)
         self.geometry = PathGeometry(data.world, cfg.view_frame, cfg.move_input)
         model.to(device)
         params = [p for p in model.parameters() if p.requires_grad]
@@ -247,7 +232,7 @@ class PretrainTask(TrainingTask):
             self.groups = mine_groups(self.data.world, self.train_instr, self.train_ids, cfg.negative_counts(),
                                       min_distance=cfg.min_distance, seed=cfg.seed + self.epoch,
                                       threads=cfg.mine_threads)
-            self.order = np.random.Generator(np.random.PCG64([cfg.seed, self.epoch])).permutation(len(self.groups))
+            self.order = epoch_order(cfg.seed, self.epoch, len(self.groups))
             mining_s = time.perf_counter() - t_mine
         t0 = time.perf_counter()
         chosen = self.dist.shard(self.order[self.next_batch * per_batch : (self.next_batch + 1) * per_batch])

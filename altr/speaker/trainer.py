@@ -37,6 +37,7 @@ from altr.speaker.inference import (
 from altr.speaker.losses import teacher_forcing_loss
 from altr.speaker.model import Speaker, SpeakerModelConfig
 from altr.training import Distributed, TrainingTask, train_config
+from altr.training.inputs import epoch_order, normalise_visual_features
 
 RESULT_NAME = "result.json"
 
@@ -111,7 +112,6 @@ class SpeakerTask(TrainingTask):
         model.train()
 
     def _fresh_model(self, data, vocab, orientations: np.ndarray) -> Speaker:
-        from altr.pretrain.trainer import feature_normalisation
 
         cfg = self.cfg
         vectors = None
@@ -122,10 +122,7 @@ class SpeakerTask(TrainingTask):
                 vectors = None  # no GloVe in this data dir: random embeddings (seeded)
         model = Speaker(model_config(cfg, len(vocab), self.inputs.table.dim), orientations,
                         generator=torch.Generator().manual_seed(cfg.seed), word_vectors=vectors)
-        norm = feature_normalisation(self.inputs.table, data.world, sorted({i.scan for i in self.train_instr}),
-                                     cfg.feature_norm)
-        if norm is not None:
-            model.visual.set_feature_normalisation(*norm)
+        normalise_visual_features(model.visual, self.inputs.table, data.world, self.train_instr, cfg.feature_norm)
         return model
 
     def _val(self, data, split: str) -> list:
@@ -133,8 +130,7 @@ class SpeakerTask(TrainingTask):
         return records[: self.cfg.val_max_paths] if self.cfg.val_max_paths else records
 
     def _order(self) -> np.ndarray:
-        rng = np.random.Generator(np.random.PCG64([self.cfg.seed, self.epoch]))
-        return rng.permutation(len(self.train_instr))
+        return epoch_order(self.cfg.seed, self.epoch, len(self.train_instr))
 
     def state_dict(self) -> dict[str, Any]:
         return {"model_config": self.model.cfg.to_dict(), "vocab": list(self.vocab.tokens), "epoch": self.epoch,
