@@ -91,22 +91,12 @@ class AgentConfig(RunConfig):
     warm_recipe: str = "split-lr"  # how a warm-started agent trains (WARM_RECIPES, module docstring)
     warm_projections: bool = False  # the text-attention query from the pre-trained CMA projections
     frozen_encoder_steps: int = 0  # the language and visual encoders get no update before this step
-    data_dir: str = ""
-    out_dir: str = ""
-    scale: str = "default"
     # Inputs
-    feature_source: str = "objects"
-    feature_path: str = ""
-    feature_norm: str = "per_dim"  # "per_dim", "global" or "none" (as pre-training)
-    prefetch_mb: float = 1024.0
-    max_tokens: int = 80
     text_input: str = "instruction"  # "none": the text-free control (every instruction empty)
-    max_train_instructions: int = 0  # 0 = all
     # What the agent trains on, in order: split names of the data dir ("train") and/or R2R-format
     # JSON files (e.g. speaker-augmented paths); the paper's ALTR trains on train + augmented.
     train_data: tuple[str, ...] = ("train",)
     # Model sizes (ignored for warm-started encoders, see the module docstring)
-    embed_dim: int = 300
     text_hidden: int = 256
     text_layers: int = 2
     text_out: int = 512
@@ -114,7 +104,6 @@ class AgentConfig(RunConfig):
     visual_layers: int = 2
     attn_dim: int = 128
     move_input: str = "previous"
-    view_dropout: float = 0.0
     proj_dim: int = 128
     value_hidden: int = 128
     # Environment and decoding
@@ -129,7 +118,6 @@ class AgentConfig(RunConfig):
     momentum: float = 0.9
     lr_decay: float = 0.5
     lr_decay_every: int = 200_000  # 0 = never
-    grad_clip: float = 5.0
     # RCM
     gamma: float = 0.9
     entropy_coef: float = 0.01

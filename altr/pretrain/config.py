@@ -41,9 +41,6 @@ NON_SEMANTIC = RunConfig.NON_SEMANTIC
 
 @dataclass
 class PretrainConfig(RunConfig):
-    data_dir: str = ""
-    out_dir: str = ""
-    scale: str = "default"  # the preset these values started from (recorded, not used)
     # What is trained
     tasks: tuple[str, ...] = ("cma", "nvs")
     negatives: tuple[str, ...] = NEGATIVE_KINDS  # kept in NEGATIVE_KINDS order (a set, really)
@@ -54,14 +51,7 @@ class PretrainConfig(RunConfig):
     balance_classes: bool = False  # weigh positive pairs by the negatives per positive in the BCE
     alpha: float = 0.5  # alpha * L_alignment + (1 - alpha) * L_coherence
     score: str = "auto"  # alignment score used for AUC: auto = cma if trained, else nvs
-    # Inputs
-    feature_source: str = "objects"
-    feature_path: str = ""  # "" = the source's default location
-    prefetch_mb: float = 1024.0  # features of the used scans are loaded into memory below this
-    max_tokens: int = 80
-    max_train_instructions: int = 0  # 0 = all
     # Model sizes
-    embed_dim: int = 300
     text_hidden: int = 256
     text_layers: int = 2
     text_out: int = 512
@@ -70,9 +60,9 @@ class PretrainConfig(RunConfig):
     attn_dim: int = 128
     cross_dim: int = 128
     nvs_ks: tuple[int, ...] = (1, 2)
-    # "per_dim": standardise each dimension (train-scan statistics; dense CNN features);
-    # "global": one scale for all dimensions (sparse features, e.g. "sight"); "none".
-    feature_norm: str = "per_dim"
+    # feature_norm (a RunConfig field): "per_dim" standardises each dimension (train-scan
+    # statistics; dense CNN features); "global": one scale for all dimensions (sparse
+    # features, e.g. "sight"); "none".
     # The view convention (altr.data.orientation): views relative to the arrival heading or
     # in the house frame (ablation); the per-step move input (previous move, next move, none).
     # "previous" is the agents' default step order (altr.agents.navigator): at step t the state
@@ -80,7 +70,6 @@ class PretrainConfig(RunConfig):
     # navigation exactly what it saw here.
     view_frame: str = "arrival"
     move_input: str = "previous"
-    view_dropout: float = 0.0  # dropout on the image features (training only)
     nvs_target: str = "learned"  # NVS latents: context-free pooling, or "state" (ablation)
     cosine: bool = False  # CMA on L2-normalised projections x learned temperature (not the paper)
     temperature: float = 5.0
@@ -92,7 +81,6 @@ class PretrainConfig(RunConfig):
     momentum: float = 0.9
     lr_decay: float = 0.8
     lr_decay_every: int = 0  # 0 = steps // 3
-    grad_clip: float = 5.0  # max global gradient norm; 0 = no clipping
     # Validation (PR + RW negatives only, as the paper; mined once with val_seed)
     val_splits: tuple[str, ...] = ("val_seen", "val_unseen")
     val_n_pr: int = 3

@@ -59,24 +59,13 @@ NON_SEMANTIC = RunConfig.NON_SEMANTIC
 
 @dataclass
 class SpeakerConfig(RunConfig):
-    data_dir: str = ""
-    out_dir: str = ""
-    scale: str = "default"  # the preset these values started from (recorded, not used)
     # Inputs
-    feature_source: str = "objects"
-    feature_path: str = ""  # "" = the source's default location
-    feature_norm: str = "per_dim"  # "per_dim", "global" or "none" (as pre-training and the agents)
-    prefetch_mb: float = 1024.0
-    max_tokens: int = 80  # training instructions are cut to this many ids, <EOS> included
-    max_train_instructions: int = 0  # 0 = all
     glove: bool = True  # initialise the word embeddings from the data dir's GloVe when present
     # Model sizes
-    embed_dim: int = 300
     hidden: int = 512  # encoder and decoder LSTMs
     encoder_layers: int = 1
     attn_dim: int = 128  # view pooling
     dropout: float = 0.5  # decoder embeddings and states, encoder outputs
-    view_dropout: float = 0.0  # on the image features (training only)
     # Decoding
     max_decode_len: int = 80
     decode_unk: bool = False
@@ -85,7 +74,6 @@ class SpeakerConfig(RunConfig):
     steps: int = 20_000
     lr: float = 1e-4
     weight_decay: float = 5e-4
-    grad_clip: float = 5.0  # max global gradient norm; 0 = no clipping
     # Validation (BLEU-4 of greedy decoding, one hypothesis per path)
     val_splits: tuple[str, ...] = SPLITS
     val_max_paths: int = 0  # 0 = all; else the first N paths of each split

@@ -26,8 +26,8 @@ Config = TypeVar("Config", bound="RunConfig")
 
 @dataclass
 class RunConfig:
-    """The fields of how a run is run, shared by every config (they come first in its fields).
-    A subclass adds its own, each with a default."""
+    """The fields of how a run is run and of the data it reads, shared by every config (they
+    come first in its fields). A subclass adds its own, each with a default."""
 
     eval_every: int = 0  # validate every N steps (0 = only at the end)
     seed: int = 0
@@ -37,6 +37,19 @@ class RunConfig:
     log_every: int = 10
     resume: bool = True  # continue a run found in out_dir (bit-exact)
     progress: bool = True  # the progress bar
+    # The data a run reads, read the same way by every trainer
+    data_dir: str = ""
+    out_dir: str = ""
+    scale: str = "default"  # the preset these values started from (recorded, not used)
+    feature_source: str = "objects"
+    feature_path: str = ""  # "" = the source's default location
+    feature_norm: str = "per_dim"  # "per_dim", "global" or "none" (altr.training.inputs)
+    prefetch_mb: float = 1024.0  # features of the used scans are loaded into memory below this
+    max_tokens: int = 80  # instructions are cut to this many token ids
+    max_train_instructions: int = 0  # 0 = all
+    embed_dim: int = 300  # word embeddings (GloVe)
+    view_dropout: float = 0.0  # dropout on the image features (training only)
+    grad_clip: float = 5.0  # max global gradient norm; 0 = no clipping
 
     PRESETS: ClassVar[dict[str, dict[str, Any]]] = {}
     NON_SEMANTIC: ClassVar[tuple[str, ...]] = ("progress", "resume", "out_dir", "data_dir")
