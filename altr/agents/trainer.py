@@ -33,7 +33,7 @@ from altr.agents.warm_start import encoder_parameters, load_projections
 from altr.data.orientation import MOVE_DIM
 from altr.models import LanguageEncoderConfig, VisualEncoderConfig, load_encoders
 from altr.training import Distributed, TrainingTask, train_config
-from altr.training.inputs import epoch_order, normalise_visual_features
+from altr.training.inputs import EpochBatches, normalise_visual_features
 
 CHECKPOINT_FORMAT = "altr-agent/1"
 SWAPPED_KEYS = ("swapped_SR", "swapped_SPL")  # the swapped-instruction control (altr.agents.controls)
@@ -125,7 +125,7 @@ def encode(vocab, texts: Sequence[str], max_tokens: int) -> tuple[torch.Tensor, 
     return tokens, torch.as_tensor([len(i) for i in ids], dtype=torch.int64)
 
 
-class AgentTask(TrainingTask):
+class AgentTask(EpochBatches, TrainingTask):
     """The hooks of Speaker-Follower and RCM training for `altr.training.run_loop`."""
 
     model: Navigator
@@ -231,9 +231,6 @@ class AgentTask(TrainingTask):
         instr = data.instructions(split)
         return instr[: self.cfg.val_max_instructions] if self.cfg.val_max_instructions else instr
 
-    def _order(self) -> np.ndarray:
-        return epoch_order(self.cfg.seed, self.epoch, len(self.train_instr))
-
     def state_dict(self) -> dict[str, Any]:
         return {"navigator_config": self.model.cfg.to_dict(), "vocab": list(self.vocab.tokens),
                 "epoch": self.epoch, "next_batch": self.next_batch, "pg_done": self.pg_done,
@@ -242,15 +239,6 @@ class AgentTask(TrainingTask):
                 "agent": self.cfg.agent, "warm_start": self.cfg.warm_start}
 
     # ------------------------------------------------------------------ one step
-    def _batch(self) -> list:
-        per = self.cfg.batch_size
-        chosen = self.dist.shard(self.order[self.next_batch * per : (self.next_batch + 1) * per])
-        self.next_batch += 1
-        if self.next_batch >= len(self.train_instr) // per:
-            self.epoch, self.next_batch = self.epoch + 1, 0
-            self.order = self._order()
-        return [self.train_instr[i] for i in chosen]
-
     def train_step(self) -> dict[str, float]:
         cfg = self.cfg
         t0 = time.perf_counter()

@@ -37,7 +37,7 @@ from altr.speaker.inference import (
 from altr.speaker.losses import teacher_forcing_loss
 from altr.speaker.model import Speaker, SpeakerModelConfig
 from altr.training import Distributed, TrainingTask, train_config
-from altr.training.inputs import epoch_order, normalise_visual_features
+from altr.training.inputs import EpochBatches, normalise_visual_features
 
 RESULT_NAME = "result.json"
 
@@ -69,7 +69,7 @@ def baseline_bleu(baseline: NearestTrainInstruction, records: Sequence) -> float
     return corpus_bleu4([c.text for c in copies], [r.instructions for r in records])
 
 
-class SpeakerTask(TrainingTask):
+class SpeakerTask(EpochBatches, TrainingTask):
     """The hooks of speaker training for `altr.training.run_loop`."""
 
     model: Speaker
@@ -129,24 +129,12 @@ class SpeakerTask(TrainingTask):
         records = data.split(split)
         return records[: self.cfg.val_max_paths] if self.cfg.val_max_paths else records
 
-    def _order(self) -> np.ndarray:
-        return epoch_order(self.cfg.seed, self.epoch, len(self.train_instr))
-
     def state_dict(self) -> dict[str, Any]:
         return {"model_config": self.model.cfg.to_dict(), "vocab": list(self.vocab.tokens), "epoch": self.epoch,
                 "next_batch": self.next_batch, "model": self.model.state_dict(),
                 "optimizer": self.optimizer.state_dict()}
 
     # ------------------------------------------------------------------ one step
-    def _batch(self) -> list:
-        per = self.cfg.batch_size
-        chosen = self.dist.shard(self.order[self.next_batch * per : (self.next_batch + 1) * per])
-        self.next_batch += 1
-        if self.next_batch >= len(self.train_instr) // per:
-            self.epoch, self.next_batch = self.epoch + 1, 0
-            self.order = self._order()
-        return [self.train_instr[i] for i in chosen]
-
     def train_step(self) -> dict[str, float]:
         cfg = self.cfg
         t0 = time.perf_counter()

@@ -1,9 +1,11 @@
 """What every trainer does to its inputs the same way: the order in which an epoch visits its
-items, and the visual encoder's feature normalisation from the train scans' views."""
+items and the batches it takes from them, and the visual encoder's feature normalisation
+from the train scans' views."""
 
 from __future__ import annotations
 
 from collections.abc import Iterable
+from typing import Any
 
 import numpy as np
 
@@ -34,3 +36,29 @@ def normalise_visual_features(visual, table, world, train_items: Iterable, mode:
     norm = feature_normalisation(table, world, sorted({item.scan for item in train_items}), mode)
     if norm is not None:
         visual.set_feature_normalisation(*norm)
+
+
+class EpochBatches:
+    """A TrainingTask mixin that walks its `train_instr` in global batches of
+    `cfg.batch_size` items, each epoch in its `epoch_order` (the last incomplete batch
+    dropped), and hands this rank its shard; `epoch`, `next_batch` and `order` are the task's
+    checkpointed position."""
+
+    cfg: Any
+    dist: Any
+    train_instr: list
+    epoch: int
+    next_batch: int
+    order: np.ndarray
+
+    def _order(self) -> np.ndarray:
+        return epoch_order(self.cfg.seed, self.epoch, len(self.train_instr))
+
+    def _batch(self) -> list:
+        per = self.cfg.batch_size
+        chosen = self.dist.shard(self.order[self.next_batch * per : (self.next_batch + 1) * per])
+        self.next_batch += 1
+        if self.next_batch >= len(self.train_instr) // per:
+            self.epoch, self.next_batch = self.epoch + 1, 0
+            self.order = self._order()
+        return [self.train_instr[i] for i in chosen]
