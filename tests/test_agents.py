@@ -11,6 +11,7 @@ import math
 import numpy as np
 import pytest
 import torch
+from support.pinned import assert_pinned
 
 from altr.agents.config import AgentConfig
 from altr.agents.env import PanoramicEnv
@@ -99,10 +100,21 @@ def sf_run(smoke_data_dir, tmp_path_factory):
     return train(smoke_cfg(smoke_data_dir, out, agent="sf", val_splits=BOTH))
 
 
+@pytest.fixture(scope="module")
+def rcm_run(smoke_data_dir, tmp_path_factory):
+    out = tmp_path_factory.mktemp("rcm")
+    return train(smoke_cfg(smoke_data_dir, out, agent="rcm", val_splits=BOTH))
+
+
+@pytest.mark.parametrize("agent", ["sf", "rcm"])
+def test_the_smoke_runs_end_with_the_pinned_weights(agent, sf_run, rcm_run):
+    assert_pinned(agent, (sf_run if agent == "sf" else rcm_run).out_dir)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("agent", ["sf", "rcm"])
-def test_smoke_training_beats_the_random_agent(agent, smoke_data_dir, sf_run, tmp_path):
-    result = sf_run if agent == "sf" else train(smoke_cfg(smoke_data_dir, tmp_path, agent="rcm", val_splits=BOTH))
+def test_smoke_training_beats_the_random_agent(agent, smoke_data_dir, sf_run, rcm_run):
+    result = sf_run if agent == "sf" else rcm_run
     cfg = result.config
     # SR over the first 60 instructions of both validation splits, the random agent's the same way
     floor = np.mean([random_sr(smoke_data_dir, split, cfg.val_max_instructions, cfg.max_steps) for split in BOTH])

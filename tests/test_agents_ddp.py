@@ -10,8 +10,8 @@ from support.ranks import assert_same_changes, spawn_ranks
 
 from altr.agents.config import AgentConfig
 from altr.agents.evaluate import load_agent
-from altr.agents.trainer import train
-from altr.training import read_checkpoint, weights_digest
+from altr.agents.trainer import AgentTask, train
+from altr.training import Distributed, read_checkpoint, weights_digest
 
 
 @pytest.mark.slow
@@ -40,8 +40,9 @@ def test_two_ranks_with_half_batches_train_as_one_rank_with_the_whole_batch(smok
     common = dict(agent="rcm", data_dir=str(smoke_data_dir), steps=3, batch_size=8, checkpoint_every=3, log_every=1,
                   optimizer="sgd", momentum=0.0, lr=0.5, grad_clip=0.0, rcm_rule="imitation", bc_warmup_steps=3,
                   view_dropout=0.0, val_max_instructions=2, val_splits=("val_unseen",), progress=False)
-    train(AgentConfig.preset("smoke", out_dir=str(tmp_path / "start"), **{**common, "lr": 0.0}))
+    first = AgentTask(AgentConfig.preset("smoke", out_dir=str(tmp_path / "start"), **common), Distributed("cpu"))
+    first.build(None)
     train(AgentConfig.preset("smoke", out_dir=str(tmp_path / "one"), **common))
     spawn_ranks(train, AgentConfig.preset("smoke", out_dir=str(tmp_path / "two"), **common))
-    one, two, start = (load_agent(tmp_path / name)[0].state_dict() for name in ("one", "two", "start"))
-    assert_same_changes(two, one, start)
+    one, two = (load_agent(tmp_path / name)[0].state_dict() for name in ("one", "two"))
+    assert_same_changes(two, one, first.model.state_dict())

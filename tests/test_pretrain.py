@@ -8,6 +8,7 @@ import json
 import numpy as np
 import pytest
 import torch
+from support.pinned import assert_pinned
 
 from altr.models import load_encoders
 from altr.pretrain import (
@@ -36,6 +37,10 @@ def smoke_run(smoke_data_dir, tmp_path_factory):
     cfg = PretrainConfig.preset("smoke", data_dir=str(smoke_data_dir), out_dir=str(tmp_path_factory.mktemp("run")),
                                 progress=False)
     return train(cfg)
+
+
+def test_the_smoke_run_ends_with_the_pinned_weights(smoke_run):
+    assert_pinned("pretrain", smoke_run.out_dir)
 
 
 def test_smoke_preset_learns_to_align(smoke_run, smoke_data_dir):

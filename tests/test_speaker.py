@@ -14,6 +14,7 @@ import re
 import numpy as np
 import pytest
 import torch
+from support.pinned import assert_pinned
 
 from altr.data import DataDir, view_orientations
 from altr.data.records import Instruction, load_split_file
@@ -62,6 +63,10 @@ def tiny_run(smoke_data_dir, tmp_path_factory):
     out = tmp_path_factory.mktemp("speaker") / "run"
     train(smoke_cfg(smoke_data_dir, out, **TINY))
     return out
+
+
+def test_the_tiny_run_ends_with_the_pinned_weights(tiny_run):
+    assert_pinned("speaker", tiny_run)
 
 
 # ---------------------------------------------------------------------------- model
