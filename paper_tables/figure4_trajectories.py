@@ -2,20 +2,23 @@
 agent without pre-training and the path of ALTR (RCM warm-started from CMA+NVS).
 
     python -m paper_tables.figure4_trajectories [--data-dir DIR] [--scale default] [--examples 4]
+    python -m paper_tables.figure4_trajectories released BASELINE_RUN ALTR_RUN --data-dir real --out DIR
 
 The graph is drawn from the viewpoint positions (x, y) of the house's connectivity file,
 only the floors the episode walks on and only around its paths; the instruction is the
-caption. Which episodes: the paper shows ones where ALTR succeeds and
-the baseline does not; we take the first val-unseen instructions (in file order) of that
-kind, then, if there are too few, ones where both succeed, then the rest, so the choice is
-fixed by the data and the two runs, never by hand. Beside the pictures the table counts the
-four outcomes over all of val unseen, which is what the anecdotes stand for.
+caption. Which episodes: the paper shows ones where ALTR succeeds and the baseline does not;
+we take one episode of each outcome class in turn (ALTR succeeds and the baseline fails, the
+reverse, both succeed), the first of each in file order, so the choice is fixed by the data
+and the two runs, never by hand, and the figure does not show one side only. The figure's
+title and the table count the four outcomes over all of val unseen, which is what the
+anecdotes stand for. `released` draws the figure from two runs' committed results files.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import sys
 import textwrap
 import time
 from collections.abc import Sequence
@@ -67,21 +70,35 @@ def outcome(baseline_success: bool, altr_success: bool) -> str:
     return "neither"
 
 
+PANEL_CLASSES = ("ALTR only", "baseline only", "both")  # the outcomes that compare the two agents
+
+
 def choose_examples(outcomes: Sequence[str], n: int, paths: Sequence[object] | None = None) -> list[int]:
-    """Indices of the episodes to draw: OUTCOMES in order of preference, file order within,
-    one instruction per path (`paths[i]` is episode i's path) before any path is drawn twice:
-    R2R has three instructions per path, and three panels of one path show one route."""
+    """Indices of the episodes to draw, by rule: one of each of PANEL_CLASSES in turn (ALTR
+    succeeds and the baseline fails, the reverse, both succeed), file order within each,
+    then "neither" once those run out; one instruction per path (`paths[i]` is episode i's
+    path) before any path is drawn twice: R2R has three instructions per path, and three
+    panels of one path show one route."""
     group = list(paths) if paths is not None else list(range(len(outcomes)))
     chosen: list[int] = []
     shown: set[object] = set()
-    for distinct in (True, False):
-        for kind in OUTCOMES:
-            for i, o in enumerate(outcomes):
-                if len(chosen) == n:
-                    return chosen
-                if o == kind and i not in chosen and not (distinct and group[i] in shown):
-                    chosen.append(i)
-                    shown.add(group[i])
+
+    def take(kind: str, distinct: bool) -> bool:
+        for i, o in enumerate(outcomes):
+            if o == kind and i not in chosen and not (distinct and group[i] in shown):
+                chosen.append(i)
+                shown.add(group[i])
+                return True
+        return False
+
+    for kinds in (PANEL_CLASSES, ("neither",)):
+        for distinct in (True, False):
+            progress = True
+            while progress and len(chosen) < n:
+                progress = False
+                for kind in kinds:
+                    if len(chosen) < n and take(kind, distinct):
+                        progress = True
     return chosen
 
 
@@ -123,7 +140,7 @@ def draw_episode(ax: Any, world: Any, scan: str, paths: dict[str, list[str]], ca
     ax.set_xlabel("\n".join(textwrap.wrap(caption, 70)[:6]), fontsize=7)
 
 
-def plot(world: Any, episodes: Sequence[dict[str, Any]], path: Path) -> Path:
+def plot(world: Any, episodes: Sequence[dict[str, Any]], path: Path, counts: dict[str, int] | None = None) -> Path:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -138,6 +155,10 @@ def plot(world: Any, episodes: Sequence[dict[str, Any]], path: Path) -> Path:
     for ax in list(axes.flat)[len(episodes):]:
         ax.axis("off")
     axes.flat[0].legend(loc="best", fontsize=7)
+    if counts:  # what the panels stand for: every episode of the split by outcome
+        total = sum(counts.values())
+        fig.suptitle(f"{SPLIT}, {total} episodes: " + ", ".join(f"{kind} {counts[kind]}" for kind in OUTCOMES)
+                     + " (panels: one of each of the first three in turn)", fontsize=10)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=DPI)
@@ -150,15 +171,13 @@ def independent_runs(options: TableOptions, cache: RunCache) -> list[tuple[Any, 
     return [pretraining_request(options, cache, "CMA+NVS")]
 
 
-def run(options: TableOptions, cache: RunCache, n_examples: int = DEFAULT_EXAMPLES) -> TableResult:
+def outcome_figure(data: Any, ours: dict[str, dict[str, list[str]]], out: Path,
+                   n_examples: int = DEFAULT_EXAMPLES) -> dict[str, Any]:
+    """The outcomes of `ours` ("baseline" and "altr": instr_id -> viewpoints) over the
+    SPLIT instructions of `data` (an altr.data.DataDir) both hold, the panels chosen by rule,
+    and the files: figure4.png, figure4_examples.csv / .json in `out`."""
     import altr_core
-    from altr.data import DataDir
 
-    start = time.perf_counter()
-    first, baseline, altr = baseline_and_altr(options, cache)
-    data = DataDir(options.data_dir)
-    ours = {"baseline": results_of(baseline), "altr": results_of(altr)}
-    # The instructions both runs validated on (all of the split unless the preset caps them).
     instructions = [i for i in data.instructions(SPLIT) if all(i.instr_id in r for r in ours.values())]
     if not instructions:
         raise ValueError(f"the two agent runs share no {SPLIT} instruction in their results files")
@@ -169,8 +188,7 @@ def run(options: TableOptions, cache: RunCache, n_examples: int = DEFAULT_EXAMPL
         success[name] = [bool(s) for s in scores["success"]]
         success[f"{name}_ne"] = list(scores["nav_error"])
     outcomes = [outcome(b, a) for b, a in zip(success["baseline"], success["altr"], strict=True)]
-    rows = [{"outcome": kind, "episodes": outcomes.count(kind), "share": 100.0 * outcomes.count(kind) / len(outcomes)}
-            for kind in OUTCOMES]
+    counts = {kind: outcomes.count(kind) for kind in OUTCOMES}
     examples = []
     for panel, index in zip("abcdefgh", choose_examples(outcomes, n_examples, [i.path_id for i in instructions]), strict=False):
         ins = instructions[index]
@@ -179,22 +197,34 @@ def run(options: TableOptions, cache: RunCache, n_examples: int = DEFAULT_EXAMPL
                          "instruction": ins.text,
                          "paths": {"reference": list(ins.path), "baseline": ours["baseline"][ins.instr_id],
                                    "altr": ours["altr"][ins.instr_id]}})
-    options.out.mkdir(parents=True, exist_ok=True)
-    png = plot(data.world, examples, options.out / f"{NAME}.png")
-    write_csv(options.out / f"{NAME}_examples.csv", EXAMPLE_COLUMNS, [{k: e[k] for k in EXAMPLE_COLUMNS} for e in examples])
-    atomic_write_text(options.out / f"{NAME}_examples.json", json.dumps(examples, indent=1))
-    counts = {kind: outcomes.count(kind) for kind in OUTCOMES}
+    out.mkdir(parents=True, exist_ok=True)
+    png = plot(data.world, examples, out / f"{NAME}.png", counts)
+    write_csv(out / f"{NAME}_examples.csv", EXAMPLE_COLUMNS, [{k: e[k] for k in EXAMPLE_COLUMNS} for e in examples])
+    atomic_write_text(out / f"{NAME}_examples.json", json.dumps(examples, indent=1))
+    return {"episodes": len(outcomes), "counts": counts, "examples": examples, "png": png}
+
+
+def run(options: TableOptions, cache: RunCache, n_examples: int = DEFAULT_EXAMPLES) -> TableResult:
+    from altr.data import DataDir
+
+    start = time.perf_counter()
+    first, baseline, altr = baseline_and_altr(options, cache)
+    data = DataDir(options.data_dir)
+    figure = outcome_figure(data, {"baseline": results_of(baseline), "altr": results_of(altr)}, options.out, n_examples)
+    counts, examples, png = figure["counts"], figure["examples"], figure["png"]
+    rows = [{"outcome": kind, "episodes": counts[kind], "share": 100.0 * counts[kind] / figure["episodes"]}
+            for kind in OUTCOMES]
     margin = float(counts["ALTR only"] - counts["baseline only"])
     check = OrderingCheck(claim="ALTR reaches goals the baseline misses more often than the reverse",
                           split=SPLIT, paper_holds=True, ours_holds=margin > 0, paper_margin=float("nan"),
                           ours_margin=margin, margin_format="+.0f")
     result = TableResult(
         name=NAME, title=TITLE, columns=COLUMNS, rows=rows, checks=[check],
-        notes=[f"Outcomes over the {len(outcomes)} {SPLIT} instructions both runs validated on (success: stopping "
-               "within 3 m of the goal); "
+        notes=[f"Outcomes over the {figure['episodes']} {SPLIT} instructions both runs validated on (success: "
+               "stopping within 3 m of the goal); "
                "the paper's Figure 4 is qualitative, so its side of the check is a reading of the figure.",
-               f"Panels ({', '.join(e['panel'] + ': ' + e['instr_id'] for e in examples)}) chosen by outcome "
-               f"in the order {', '.join(OUTCOMES)}, file order within, one instruction per path first; "
+               f"Panels ({', '.join(e['panel'] + ': ' + e['instr_id'] for e in examples)}) chosen by rule: one "
+               f"of each of {', '.join(PANEL_CLASSES)} in turn, file order within, one instruction per path first; "
                f"`{png.name}`, `{NAME}_examples.csv`.",
                scale_note(first)],
         runs=[run_entry(r) for r in (baseline, altr)], wall_s=time.perf_counter() - start)
@@ -203,7 +233,39 @@ def run(options: TableOptions, cache: RunCache, n_examples: int = DEFAULT_EXAMPL
     return result
 
 
-def main(argv: Sequence[str] | None = None) -> TableResult:
+def released_main(argv: Sequence[str]) -> dict[str, Any]:
+    """`released BASELINE_RUN ALTR_RUN`: the figure from two runs' committed val-unseen
+    results files (released runs or run directories), without training anything."""
+    import argparse
+
+    from altr.data import DataDir
+    from altr.data.locate import DATA_DIR_HELP, data_dir_argument, resolve_data_dir
+    from altr.eval import load_results
+
+    parser = argparse.ArgumentParser(prog="python -m paper_tables.figure4_trajectories released",
+                                     description=released_main.__doc__)
+    parser.add_argument("baseline", type=Path, help="the agent without pre-training (its results_val_unseen.json)")
+    parser.add_argument("altr", type=Path, help="the warm-started agent")
+    parser.add_argument("--data-dir", type=data_dir_argument, default="real", help=f"{DATA_DIR_HELP} (default: real)")
+    parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument("--examples", type=int, default=DEFAULT_EXAMPLES)
+    args = parser.parse_args(argv)
+    ours = {}
+    for name, run_dir in (("baseline", args.baseline), ("altr", args.altr)):
+        path = run_dir / f"results_{SPLIT}.json"
+        if not path.is_file():
+            parser.error(f"{path}: no {SPLIT} results file")
+        ours[name] = load_results(path)
+    figure = outcome_figure(DataDir(resolve_data_dir(args.data_dir)), ours, args.out, args.examples)
+    print(f"{figure['episodes']} {SPLIT} episodes: " + ", ".join(f"{k} {v}" for k, v in figure["counts"].items()))
+    print(f"wrote {figure['png']}")
+    return figure
+
+
+def main(argv: Sequence[str] | None = None) -> Any:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["released"]:
+        return released_main(argv[1:])
     return table_main(argv, NAME, "paper_tables.figure4_trajectories", TITLE, run)
 
 

@@ -66,13 +66,14 @@ def test_figure4_outcomes_and_the_choice_of_episodes():
     assert figure4_trajectories.outcome(True, False) == "baseline only"
     assert figure4_trajectories.outcome(False, False) == "neither"
     outcomes = ["neither", "both", "ALTR only", "baseline only", "both", "ALTR only"]
-    assert figure4_trajectories.choose_examples(outcomes, 3) == [2, 5, 1]
-    assert figure4_trajectories.choose_examples(outcomes, 6) == [2, 5, 1, 4, 3, 0]
-    assert figure4_trajectories.choose_examples(outcomes, 9) == [2, 5, 1, 4, 3, 0]
-    # Episodes 2 and 5 share a path: the other outcomes' paths come before the repeat.
+    # One of each class in turn (ALTR only, baseline only, both), "neither" last.
+    assert figure4_trajectories.choose_examples(outcomes, 3) == [2, 3, 1]
+    assert figure4_trajectories.choose_examples(outcomes, 6) == [2, 3, 1, 5, 4, 0]
+    assert figure4_trajectories.choose_examples(outcomes, 9) == [2, 3, 1, 5, 4, 0]
+    # Episodes 2 and 5 share a path: the other classes' paths come before the repeat.
     paths = [10, 11, 12, 13, 14, 12]
-    assert figure4_trajectories.choose_examples(outcomes, 3, paths) == [2, 1, 4]
-    assert figure4_trajectories.choose_examples(outcomes, 6, paths) == [2, 1, 4, 3, 0, 5]
+    assert figure4_trajectories.choose_examples(outcomes, 3, paths) == [2, 3, 1]
+    assert figure4_trajectories.choose_examples(outcomes, 6, paths) == [2, 3, 1, 4, 5, 0]
 
 
 def test_the_full_rate_control_trains_warm_encoders_at_the_new_layers_rate():
