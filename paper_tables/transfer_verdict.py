@@ -45,7 +45,11 @@ RECIPE_LABELS = {"paper": "every parameter at a tenth of the cold rate (the pape
                  "same-lr": "every parameter at the cold rate",
                  "freeze-then-tune": "encoders frozen for a third of the run, then at a tenth",
                  "with-projections": "split-lr, the text query from the CMA projections",
-                 "lr1e-4": "at 1e-4, the paper recipe's rate"}
+                 "lr1e-4": "at 1e-4, the paper recipe's rate",
+                 "frozen": "both encoders frozen for the whole run, the new layers at the cold rate (the probe)"}
+WARM_LABELS = {"both": "both encoders from CMA+NVS", "language": "the language encoder from CMA+NVS",
+               "visual": "the visual encoder from CMA+NVS", "cma": "both encoders from CMA alone",
+               "nvs": "both encoders from NVS alone"}
 
 
 def collect_rows(transfer_dir: Path = TRANSFER_DIR, baseline_dir: Path = BASELINE_DIR) -> dict[str, list[Path]]:
@@ -63,10 +67,17 @@ def collect_rows(transfer_dir: Path = TRANSFER_DIR, baseline_dir: Path = BASELIN
 
 
 def comparisons(rows: dict[str, list[Path]]) -> list[tuple[str, str, str]]:
+    """Every warm-started row against its agent's cold row; a frozen-encoder probe row
+    (recipe "frozen") against the cold agent with its randomly initialised encoders frozen."""
     out = []
     for name in rows:
-        agent, warm = name.split("-")[:2]
-        if warm != "none" and f"{agent}-none" in rows:
+        agent, warm, *recipe = name.split("-", 2)
+        if warm == "none":
+            continue
+        if recipe == ["frozen"]:
+            if f"{agent}-none-frozen" in rows:
+                out.append((name, f"{agent}-none-frozen", f"{name} beats {agent}-none-frozen (the frozen-encoder probe)"))
+        elif f"{agent}-none" in rows:
             out.append((name, f"{agent}-none", f"{name} beats {agent}-none"))
     for warm, cold in RATE_CONTROL.items():
         if warm in rows and cold in rows:
@@ -121,7 +132,7 @@ def build(data_dir: Path, transfer_dir: Path = TRANSFER_DIR, baseline_dir: Path 
 
 def row_label(name: str) -> str:
     agent, warm, *recipe = name.split("-", 2)
-    label = AGENT_LABELS[agent] + (", no pre-training" if warm == "none" else f", warm start from CMA+NVS ({warm})")
+    label = AGENT_LABELS[agent] + (", no pre-training" if warm == "none" else f", warm start: {WARM_LABELS[warm]}")
     return label + (f": {RECIPE_LABELS.get(recipe[0], recipe[0])}" if recipe else "")
 
 

@@ -17,15 +17,20 @@ def test_rows_and_comparisons_follow_the_run_names(tmp_path):
     transfer, baseline = tmp_path / "transfer", tmp_path / "baseline"
     for name in ("rcm-seed1", "rcm-seed0", "sf-seed0", "rcm-imitation-only-seed0"):
         _release(baseline, name)
-    for name in ("rcm-both-paper-seed1", "rcm-both-paper-seed0", "rcm-none-lr1e-4-seed0", "pretrain-cma-nvs-seed0"):
+    for name in ("rcm-both-paper-seed1", "rcm-both-paper-seed0", "rcm-none-lr1e-4-seed0", "pretrain-cma-nvs-seed0",
+                 "rcm-both-frozen-seed0", "rcm-none-frozen-seed0"):
         _release(transfer, name)
     rows = transfer_verdict.collect_rows(transfer, baseline)
     assert {k: [p.name for p in v] for k, v in rows.items()} == {
-        "rcm-both-paper": ["rcm-both-paper-seed0", "rcm-both-paper-seed1"],
-        "rcm-none": ["rcm-seed0", "rcm-seed1"], "rcm-none-lr1e-4": ["rcm-none-lr1e-4-seed0"], "sf-none": ["sf-seed0"]}
+        "rcm-both-frozen": ["rcm-both-frozen-seed0"], "rcm-both-paper": ["rcm-both-paper-seed0", "rcm-both-paper-seed1"],
+        "rcm-none": ["rcm-seed0", "rcm-seed1"], "rcm-none-frozen": ["rcm-none-frozen-seed0"],
+        "rcm-none-lr1e-4": ["rcm-none-lr1e-4-seed0"], "sf-none": ["sf-seed0"]}
     assert transfer_verdict.comparisons(rows) == [
+        ("rcm-both-frozen", "rcm-none-frozen", "rcm-both-frozen beats rcm-none-frozen (the frozen-encoder probe)"),
         ("rcm-both-paper", "rcm-none", "rcm-both-paper beats rcm-none"),
         ("rcm-both-paper", "rcm-none-lr1e-4", "rcm-both-paper beats rcm-none-lr1e-4 (both at the paper recipe's rate)")]
+    assert transfer_verdict.row_label("rcm-cma-same-lr") == (
+        "RCM, warm start: both encoders from CMA alone: every parameter at the cold rate")
 
 
 def test_the_committed_verdicts_are_what_the_released_runs_give(real_data_dir):
