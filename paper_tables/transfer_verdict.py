@@ -68,7 +68,8 @@ def collect_rows(transfer_dir: Path = TRANSFER_DIR, baseline_dir: Path = BASELIN
 
 def comparisons(rows: dict[str, list[Path]]) -> list[tuple[str, str, str]]:
     """Every warm-started row against its agent's cold row; a frozen-encoder probe row
-    (recipe "frozen") against the cold agent with its randomly initialised encoders frozen."""
+    (recipe "frozen") against the cold agent with its randomly initialised encoders frozen; a
+    CMA+NVS row against the CMA-only row of the same recipe; the rate control."""
     out = []
     for name in rows:
         agent, warm, *recipe = name.split("-", 2)
@@ -79,6 +80,11 @@ def comparisons(rows: dict[str, list[Path]]) -> list[tuple[str, str, str]]:
                 out.append((name, f"{agent}-none-frozen", f"{name} beats {agent}-none-frozen (the frozen-encoder probe)"))
         elif f"{agent}-none" in rows:
             out.append((name, f"{agent}-none", f"{name} beats {agent}-none"))
+    for name in rows:  # Table 5: CMA+NVS against CMA alone, under the same recipe
+        agent, warm, *recipe = name.split("-", 2)
+        cma = "-".join([agent, "cma", *recipe])
+        if warm == "both" and cma in rows:
+            out.append((name, cma, f"{name} beats {cma} (Table 5: CMA+NVS against CMA alone)"))
     for warm, cold in RATE_CONTROL.items():
         if warm in rows and cold in rows:
             out.append((warm, cold, f"{warm} beats {cold} (both at the paper recipe's rate)"))
