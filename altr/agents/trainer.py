@@ -199,7 +199,6 @@ class AgentTask(EpochBatches, TrainingTask):
         model.train()
 
     def _fresh_model(self, data, vocab, table, warm, orientations) -> Navigator:
-
         cfg = self.cfg
         vectors = None
         if not cfg.warm_language():

@@ -136,7 +136,7 @@ def batch_losses(out: dict[str, torch.Tensor], labels: torch.Tensor, cfg: Pretra
     pos_weight = float(sum(cfg.negative_counts().values())) if cfg.balance_classes else 1.0
     l_cma = alignment_loss(out["cma_logits"], labels, pos_weight) if "cma" in cfg.tasks else None
     l_nvs = info_nce(out["nvs_logits"], out["nvs_candidate_mask"], out["nvs_row_mask"]) if "nvs" in cfg.tasks else None
-    if dist is not None and dist.world > 1:
+    if dist is not None:  # Distributed.global_mean is the identity on one process
         if l_cma is not None:
             l_cma = dist.global_mean(l_cma, labels.numel())
         if l_nvs is not None:
