@@ -34,8 +34,12 @@ test-rust:
 	cargo clippy --quiet --workspace --all-targets -- -D warnings
 	cargo test --release --quiet -p altr-core
 
+# Most tests train on one thread, so TEST_WORKERS processes (pytest-xdist, whole files per
+# worker so that a file's fixtures are built once) keep the 2 cores busy.
+TEST_WORKERS ?= 2
+
 test-python:
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 	$(PY) -m mypy.stubtest altr_core._native
 
 lint:

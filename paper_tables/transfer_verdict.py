@@ -27,7 +27,7 @@ from altr.agents.release import read_release, short_revision
 from altr.data.locate import DATA_DIR_HELP, data_dir_argument, resolve_data_dir
 from altr.eval.compare import compare_runs
 from altr.paths import REPO_ROOT
-from paper_tables.paper_numbers import TABLE5_TASK_ABLATION
+from paper_tables.paper_numbers import TABLE5_TASK_ABLATION, TABLE6_ENCODER_ABLATION
 
 TRANSFER_DIR = REPO_ROOT / "docs" / "results" / "real-transfer"
 BASELINE_DIR = REPO_ROOT / "docs" / "results" / "real-agents-line-of-sight"
@@ -37,6 +37,14 @@ BASELINE_NAME = re.compile(r"^(?P<agent>rcm|sf)-seed(?P<seed>\d+)$")
 # (row A, row B, claim): every warm-started row against its agent's cold baseline, and the
 # paper's recipe against the cold agent at the paper recipe's rate (the rate apart).
 RATE_CONTROL = {"rcm-both-paper": "rcm-none-lr1e-4"}
+# Recipes that are split-lr with one change, set against split-lr to isolate that change.
+ADDS_TO_SPLIT_LR = {"with-projections": "the pre-trained CMA projections apart",
+                    "freeze-then-tune": "the frozen first third apart"}
+# The rows a "both" row (both encoders from CMA+NVS) is set against, besides the cold agent:
+# Table 5 takes away a pre-training task, Table 6 an encoder.
+PARTS_OF_BOTH = {"cma": "Table 5: CMA+NVS against CMA alone", "nvs": "Table 5: CMA+NVS against NVS alone",
+                 "language": "Table 6: both encoders against the language encoder alone",
+                 "visual": "Table 6: both encoders against the visual encoder alone"}
 RESULTS_DOC = REPO_ROOT / "docs" / "results.md"
 TABLE_START, TABLE_END = "<!-- transfer table -->", "<!-- end transfer table -->"
 AGENT_LABELS = {"rcm": "RCM", "sf": "Speaker-Follower"}
@@ -69,7 +77,8 @@ def collect_rows(transfer_dir: Path = TRANSFER_DIR, baseline_dir: Path = BASELIN
 def comparisons(rows: dict[str, list[Path]]) -> list[tuple[str, str, str]]:
     """Every warm-started row against its agent's cold row; a frozen-encoder probe row
     (recipe "frozen") against the cold agent with its randomly initialised encoders frozen; a
-    CMA+NVS row against the CMA-only row of the same recipe; the rate control."""
+    CMA+NVS row against each part of it (PARTS_OF_BOTH) under the same recipe; a recipe of
+    ADDS_TO_SPLIT_LR against split-lr; the rate control."""
     out = []
     for name in rows:
         agent, warm, *recipe = name.split("-", 2)
@@ -80,11 +89,17 @@ def comparisons(rows: dict[str, list[Path]]) -> list[tuple[str, str, str]]:
                 out.append((name, f"{agent}-none-frozen", f"{name} beats {agent}-none-frozen (the frozen-encoder probe)"))
         elif f"{agent}-none" in rows:
             out.append((name, f"{agent}-none", f"{name} beats {agent}-none"))
-    for name in rows:  # Table 5: CMA+NVS against CMA alone, under the same recipe
+    for name in rows:  # CMA+NVS for both encoders against a part of it, under the same recipe
         agent, warm, *recipe = name.split("-", 2)
-        cma = "-".join([agent, "cma", *recipe])
-        if warm == "both" and cma in rows:
-            out.append((name, cma, f"{name} beats {cma} (Table 5: CMA+NVS against CMA alone)"))
+        for part, table in PARTS_OF_BOTH.items():
+            other = "-".join([agent, part, *recipe])
+            if warm == "both" and other in rows:
+                out.append((name, other, f"{name} beats {other} ({table})"))
+    for name in rows:  # a recipe that adds one thing to split-lr, against split-lr
+        agent, warm, *recipe = name.split("-", 2)
+        base = "-".join([agent, warm, "split-lr"])
+        if recipe and recipe[0] in ADDS_TO_SPLIT_LR and base in rows:
+            out.append((name, base, f"{name} beats {base} ({ADDS_TO_SPLIT_LR[recipe[0]]})"))
     for warm, cold in RATE_CONTROL.items():
         if warm in rows and cold in rows:
             out.append((warm, cold, f"{warm} beats {cold} (both at the paper recipe's rate)"))
@@ -142,25 +157,34 @@ def row_label(name: str) -> str:
     return label + (f": {RECIPE_LABELS.get(recipe[0], recipe[0])}" if recipe else "")
 
 
+def paper_row(name: str) -> dict | None:
+    """The paper's numbers for the same agent and warm start (Table 5 by pre-training task,
+    Table 6 by encoder), or None: the paper has no frozen-encoder probe, and its Table 6 is RCM's."""
+    agent, warm, *recipe = name.split("-", 2)
+    if recipe == ["frozen"]:
+        return None
+    key = {"rcm": "rcm", "sf": "speaker_follower"}[agent]
+    if warm in ("language", "visual"):
+        return TABLE6_ENCODER_ABLATION[(warm == "visual", warm == "language")] if agent == "rcm" else None
+    cma, nvs = {"none": (False, False), "cma": (True, False), "nvs": (False, True), "both": (True, True)}[warm]
+    return TABLE5_TASK_ABLATION[(key, cma, nvs)]
+
+
 def summary_table(rows: dict[str, list[Path]], results: list[dict]) -> str:
     """The rows with the paper's beside them and the claims, for docs/results.md."""
     lines = ["| row (val seen chooses, val unseen judges) | seeds | val seen SR / SPL | val unseen SR / SPL "
-             "| val unseen PL | swapped-instruction SR (unseen) |", "|---|---|---|---|---|---|"]
-    paper_keys = {"rcm": "rcm", "sf": "speaker_follower"}
+             "| val unseen PL | swapped-instruction SR (unseen) | the paper, same warm start: val unseen SR / SPL / PL |",
+             "|---|---|---|---|---|---|---|"]
     for agent in AGENT_LABELS:
         names = sorted((n for n in rows if n.startswith(f"{agent}-")), key=lambda n: (n.split("-")[1] != "none", n))
         for name in names:
             runs = rows[name]
             m = lambda key, runs=runs: _mean_sd(_seed_metric(runs, key))  # noqa: E731
+            paper = paper_row(name)
+            paper_cell = "-" if paper is None else " / ".join(str(paper["val_unseen"][k]) for k in ("SR", "SPL", "PL"))
             lines.append(f"| {row_label(name)} | {len(runs)} | {m('val_seen/SR')} / {m('val_seen/SPL')} | "
                          f"{m('val_unseen/SR')} / {m('val_unseen/SPL')} | {m('val_unseen/PL')} | "
-                         f"{m('val_unseen/swapped_SR')} |")
-        if names:
-            cold, warm = (TABLE5_TASK_ABLATION[(paper_keys[agent], cma, cma)] for cma in (False, True))
-            cell = lambda p, s: f"{p[s]['SR']} / {p[s]['SPL']}"  # noqa: E731
-            lines.append(f"| the paper's {AGENT_LABELS[agent]}: none ; CMA+NVS | | {cell(cold, 'val_seen')} ; "
-                         f"{cell(warm, 'val_seen')} | {cell(cold, 'val_unseen')} ; {cell(warm, 'val_unseen')} | "
-                         f"{cold['val_unseen']['PL']} ; {warm['val_unseen']['PL']} | |")
+                         f"{m('val_unseen/swapped_SR')} | {paper_cell} |")
     lines += ["", "| claim (val unseen) | seeds (A, B) | SPL A - B [95% interval] | SR A - B [95% interval] | verdict |",
               "|---|---|---|---|---|"]
     for r in results:

@@ -3,7 +3,11 @@ when it is absent, except in CI (CI=true), where its absence is a failure."""
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import os
+import shutil
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -49,9 +53,56 @@ def real_world(real_data_dir):
     return altr_core.load_world(real_data_dir / "connectivity")
 
 
+def _shared_dir(tmp_path_factory) -> Path:
+    """A folder every worker of this pytest run shares: the run's base temporary folder under
+    pytest-xdist (each worker's own is inside it), the session's own without it."""
+    base = tmp_path_factory.getbasetemp()
+    return base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+
+
+@contextlib.contextmanager
+def _exclusive(lock_path: Path) -> Iterator[None]:
+    """Hold an exclusive lock on `lock_path` (one worker at a time)."""
+    with lock_path.open("a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
 @pytest.fixture(scope="session")
 def smoke_data_dir(tmp_path_factory) -> Path:
-    """A freshly generated smoke world (R2R layout), once per session."""
+    """A freshly generated smoke world (R2R layout), once per pytest run: the workers share
+    it, so that runs trained on it are the same runs for the run cache (which keys on the
+    data folder). Tests read it and never write into it."""
     from altr.data.generate import generate_world
 
-    return Path(generate_world(tmp_path_factory.mktemp("smoke"), "smoke", seed=0))
+    root = _shared_dir(tmp_path_factory) / "smoke-world"
+    with _exclusive(root.with_name("smoke-world.lock")):
+        made = root / "generated-world.txt"  # written last: a world left half-written is made again
+        if not made.is_file():
+            shutil.rmtree(root, ignore_errors=True)
+            root.mkdir(parents=True)
+            made.write_text(str(generate_world(root, "smoke", seed=0)))
+        return Path(made.read_text())
+
+
+@pytest.fixture(scope="session")
+def smoke_run_cache(tmp_path_factory) -> Path:
+    """One run cache for the whole pytest run (paper_tables.run_cache; its locks let workers
+    share it): a test that runs table scripts at the smoke scale on `smoke_data_dir` reuses
+    the runs another test has already trained, instead of training them again."""
+    return _shared_dir(tmp_path_factory) / "smoke-run-cache"
+
+
+# `make test` runs the suite on parallel workers (pytest-xdist, one test file per worker at a
+# time). The files that take longest go first, so that no worker starts one of them near the
+# end while the others sit idle; the rest keep their order.
+LONGEST_FILES_FIRST = ("test_reproduce_smoke.py", "test_agent_tables.py", "test_agents.py", "test_tables_smoke.py",
+                       "test_generate.py", "test_agents_ddp.py", "test_pretrain_ddp.py", "test_pretrain.py")
+
+
+def pytest_collection_modifyitems(items):
+    rank = {name: i for i, name in enumerate(LONGEST_FILES_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))

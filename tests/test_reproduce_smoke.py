@@ -19,9 +19,10 @@ EXTRA_FILES = {"table2": ["table2_quality.csv"], "table4": ["altr_test_submissio
 
 
 @pytest.mark.slow
-def test_smoke_reproduction_writes_every_table_and_figure(smoke_data_dir, tmp_path):
+def test_smoke_reproduction_writes_every_table_and_figure(smoke_data_dir, smoke_run_cache, tmp_path):
     out = tmp_path / "results"
-    status = reproduce.main(["--data-dir", str(smoke_data_dir), "--scale", "smoke", "--out", str(out), "--jobs", "2"])
+    status = reproduce.main(["--data-dir", str(smoke_data_dir), "--scale", "smoke", "--out", str(out), "--jobs", "2",
+                             "--cache", str(smoke_run_cache)])
     assert status == 0
     report = (out / "REPORT.md").read_text()
     assert "FAILED" not in report and "Workers that failed" not in report

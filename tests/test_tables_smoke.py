@@ -31,6 +31,7 @@ def test_table3_and_figure3_run_end_to_end_and_share_the_cma_run(smoke_data_dir,
                            cache_dir=tmp_path / "runs", scale="smoke", device="cpu")
     cache = RunCache(options.cache_dir, make_config=tiny_config)
     result = table3_tasks.run(options, cache)
+    assert not any(r["reused"] for r in result.runs)  # a fresh cache trains every row
     assert [row["training"] for row in result.rows] == ["CMA", "NVS", "CMA+NVS"]
     for row in result.rows:
         for column in ("ours_val_seen", "ours_val_unseen"):
@@ -56,11 +57,13 @@ def test_table3_and_figure3_run_end_to_end_and_share_the_cma_run(smoke_data_dir,
 
 
 @pytest.mark.slow
-def test_table3_script_at_smoke_scale_trains_once(smoke_data_dir, tmp_path):
+def test_table3_script_at_smoke_scale_trains_once(smoke_data_dir, smoke_run_cache, tmp_path):
+    """On the session's run cache, which the smoke reproduction fills too: each of the
+    script's runs is trained once, by whichever process asks first, and read back after."""
     argv = ["--data-dir", str(smoke_data_dir), "--scale", "smoke", "--out",
-            str(tmp_path / "out"), "--cache", str(tmp_path / "runs"), "--device", "cpu"]
+            str(tmp_path / "out"), "--cache", str(smoke_run_cache), "--device", "cpu"]
     first = table3_tasks.main(argv)
-    assert not any(r["reused"] for r in first.runs)
     again = table3_tasks.main(argv)
     assert all(r["reused"] for r in again.runs)
+    assert [(r["key"], r["wall_s"]) for r in again.runs] == [(r["key"], r["wall_s"]) for r in first.runs]
     assert [r["ours_val_seen"] for r in again.rows] == [r["ours_val_seen"] for r in first.rows]

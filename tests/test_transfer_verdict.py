@@ -33,5 +33,30 @@ def test_rows_and_comparisons_follow_the_run_names(tmp_path):
         "RCM, warm start: both encoders from CMA alone: every parameter at the cold rate")
 
 
+def test_a_both_row_meets_each_part_of_it_and_a_one_change_recipe_meets_split_lr(tmp_path):
+    transfer, baseline = tmp_path / "transfer", tmp_path / "baseline"
+    _release(baseline, "rcm-seed0")
+    for name in ("rcm-both-same-lr-seed0", "rcm-nvs-same-lr-seed0", "rcm-language-same-lr-seed0", "rcm-visual-paper-seed0",
+                 "rcm-both-split-lr-seed0", "rcm-both-with-projections-seed0"):
+        _release(transfer, name)
+    pairs = [(a, b) for a, b, _ in transfer_verdict.comparisons(transfer_verdict.collect_rows(transfer, baseline))]
+    assert pairs == [("rcm-both-same-lr", "rcm-none"), ("rcm-both-split-lr", "rcm-none"),
+                     ("rcm-both-with-projections", "rcm-none"), ("rcm-language-same-lr", "rcm-none"),
+                     ("rcm-nvs-same-lr", "rcm-none"), ("rcm-visual-paper", "rcm-none"),
+                     ("rcm-both-same-lr", "rcm-nvs-same-lr"), ("rcm-both-same-lr", "rcm-language-same-lr"),
+                     ("rcm-both-with-projections", "rcm-both-split-lr")]
+
+
+def test_each_row_shows_the_papers_row_of_the_same_warm_start():
+    from paper_tables.paper_numbers import TABLE5_TASK_ABLATION, TABLE6_ENCODER_ABLATION
+
+    assert transfer_verdict.paper_row("sf-nvs-same-lr") == TABLE5_TASK_ABLATION[("speaker_follower", False, True)]
+    assert transfer_verdict.paper_row("rcm-none-lr1e-4") == TABLE5_TASK_ABLATION[("rcm", False, False)]
+    assert transfer_verdict.paper_row("rcm-language-same-lr") == TABLE6_ENCODER_ABLATION[(False, True)]
+    assert transfer_verdict.paper_row("rcm-visual-same-lr")["val_unseen"]["SR"] == 42.5
+    assert transfer_verdict.paper_row("rcm-both-frozen") is None  # the paper has no probe
+    assert transfer_verdict.paper_row("sf-language-same-lr") is None  # its Table 6 is RCM's
+
+
 def test_the_committed_verdicts_are_what_the_released_runs_give(real_data_dir):
     assert transfer_verdict.main(["--data-dir", str(real_data_dir), "--check"]) == 0
