@@ -27,6 +27,7 @@ from altr.agents.release import read_release, short_revision
 from altr.data.locate import DATA_DIR_HELP, data_dir_argument, resolve_data_dir
 from altr.eval.compare import compare_runs
 from altr.paths import REPO_ROOT
+from paper_tables.agent_runs import PAPER_AGENT_KEYS
 from paper_tables.paper_numbers import TABLE5_TASK_ABLATION, TABLE6_ENCODER_ABLATION
 
 TRANSFER_DIR = REPO_ROOT / "docs" / "results" / "real-transfer"
@@ -163,11 +164,9 @@ def paper_row(name: str) -> dict | None:
     agent, warm, *recipe = name.split("-", 2)
     if recipe == ["frozen"]:
         return None
-    key = {"rcm": "rcm", "sf": "speaker_follower"}[agent]
     if warm in ("language", "visual"):
         return TABLE6_ENCODER_ABLATION[(warm == "visual", warm == "language")] if agent == "rcm" else None
-    cma, nvs = {"none": (False, False), "cma": (True, False), "nvs": (False, True), "both": (True, True)}[warm]
-    return TABLE5_TASK_ABLATION[(key, cma, nvs)]
+    return TABLE5_TASK_ABLATION[(PAPER_AGENT_KEYS[agent], warm in ("cma", "both"), warm in ("nvs", "both"))]
 
 
 def summary_table(rows: dict[str, list[Path]], results: list[dict]) -> str:

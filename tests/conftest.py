@@ -3,11 +3,8 @@ when it is absent, except in CI (CI=true), where its absence is a failure."""
 
 from __future__ import annotations
 
-import contextlib
-import fcntl
 import os
 import shutil
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -60,26 +57,16 @@ def _shared_dir(tmp_path_factory) -> Path:
     return base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
 
 
-@contextlib.contextmanager
-def _exclusive(lock_path: Path) -> Iterator[None]:
-    """Hold an exclusive lock on `lock_path` (one worker at a time)."""
-    with lock_path.open("a") as handle:
-        fcntl.flock(handle, fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(handle, fcntl.LOCK_UN)
-
-
 @pytest.fixture(scope="session")
 def smoke_data_dir(tmp_path_factory) -> Path:
     """A freshly generated smoke world (R2R layout), once per pytest run: the workers share
     it, so that runs trained on it are the same runs for the run cache (which keys on the
     data folder). Tests read it and never write into it."""
     from altr.data.generate import generate_world
+    from paper_tables.run_cache import _locked
 
     root = _shared_dir(tmp_path_factory) / "smoke-world"
-    with _exclusive(root.with_name("smoke-world.lock")):
+    with _locked(root.with_name("smoke-world.lock")):
         made = root / "generated-world.txt"  # written last: a world left half-written is made again
         if not made.is_file():
             shutil.rmtree(root, ignore_errors=True)
