@@ -372,6 +372,29 @@ def test_train_data_adds_instruction_files_and_is_keyed_only_when_set(smoke_data
                   Distributed("cpu")).build(None)
 
 
+def test_train_data_repeats_set_each_sources_share_of_an_epoch(smoke_data_dir, tmp_path):
+    from paper_tables.run_cache import config_key, resolved_config_dict
+
+    data = DataDir(smoke_data_dir)
+    extra = tmp_path / "extra.json"
+    records = json.loads(data.split_path("val_seen").read_text())[:3]
+    extra.write_text(json.dumps([{**r, "path_id": 900_000 + i} for i, r in enumerate(records)]))
+    n_train, n_extra = len(data.instructions("train")), sum(len(r["instructions"]) for r in records)
+    cfg = smoke_cfg(smoke_data_dir, tmp_path / "run", train_data=("train", str(extra)), train_data_repeats="3,1")
+    assert cfg.train_data_repeats == (3, 1)
+    task = AgentTask(cfg, Distributed("cpu"))
+    task.build(None)
+    assert len(task.train_instr) == 3 * n_train + n_extra
+    assert [i.instr_id for i in task.train_instr[:n_train]] == [i.instr_id for i in task.train_instr[n_train:2 * n_train]]
+    assert task.train_instr[-1].instr_id.startswith("90000")
+    plain = smoke_cfg(smoke_data_dir, tmp_path / "run", train_data=("train", str(extra)))
+    assert "train_data_repeats" not in resolved_config_dict(plain), "runs without it keep their cache keys"
+    assert config_key(cfg) != config_key(plain) and cfg.digest() != plain.digest()
+    for bad in ("2", "0,1", "1,x"):
+        with pytest.raises(ValueError, match="train_data_repeats"):
+            smoke_cfg(smoke_data_dir, tmp_path / "bad", train_data=("train", str(extra)), train_data_repeats=bad)
+
+
 def test_swapped_instructions_keep_the_episode_and_take_another_paths_text(smoke_data_dir):
     from altr.agents.controls import swapped_within_house
 

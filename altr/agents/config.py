@@ -96,6 +96,10 @@ class AgentConfig(RunConfig):
     # What the agent trains on, in order: split names of the data dir ("train") and/or R2R-format
     # JSON files (e.g. speaker-augmented paths); the paper's ALTR trains on train + augmented.
     train_data: tuple[str, ...] = ("train",)
+    # How many times each source of train_data enters an epoch, one count per source (empty =
+    # once each). The mixture's share of human instructions: train once beside the 160 k
+    # augmented pairs is 8% of every batch; (10, 1) makes it 47%.
+    train_data_repeats: tuple[int, ...] = ()
     # Model sizes (ignored for warm-started encoders, see the module docstring)
     text_hidden: int = 256
     text_layers: int = 2
@@ -136,10 +140,11 @@ class AgentConfig(RunConfig):
     # Fields added after runs were cached: the run cache keys them only when they differ from
     # their default, so adding one does not retrain every cached run (paper_tables.run_cache).
     KEYED_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("train_data", "warm_recipe", "warm_projections",
-                                                      "frozen_encoder_steps", "stop_on_revisit")
+                                                      "frozen_encoder_steps", "stop_on_revisit",
+                                                      "train_data_repeats")
     # Added after runs were released: a released run's config digest must not change.
     DIGEST_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("warm_recipe", "warm_projections", "frozen_encoder_steps",
-                                                       "stop_on_revisit")
+                                                       "stop_on_revisit", "train_data_repeats")
     # Fields that change how a trained agent decodes, not what it learns: a released run may be
     # decoded again with them changed (python -m altr.agents redecode).
     DECODING: ClassVar[tuple[str, ...]] = ("stop_on_revisit",)
@@ -153,6 +158,17 @@ class AgentConfig(RunConfig):
             setattr(self, name, tuple(value))
         if not self.train_data:
             raise ValueError("AgentConfig.train_data: name at least one split or file")
+        repeats = self.train_data_repeats
+        if isinstance(repeats, str | int):
+            repeats = [r for r in str(repeats).split(",") if r]
+        try:
+            self.train_data_repeats = tuple(int(r) for r in repeats)
+        except (TypeError, ValueError):
+            raise ValueError(f"AgentConfig.train_data_repeats must be whole numbers, got {repeats!r}") from None
+        if self.train_data_repeats and (len(self.train_data_repeats) != len(self.train_data)
+                                        or min(self.train_data_repeats) < 1):
+            raise ValueError(f"AgentConfig.train_data_repeats needs one count >= 1 per source of train_data "
+                             f"{list(self.train_data)}, got {list(self.train_data_repeats)}")
         for name, allowed in (("agent", AGENTS), ("warm_start", WARM_STARTS), ("warm_recipe", WARM_RECIPES), ("optimizer", OPTIMIZERS),
                               ("move_input", MOVE_INPUTS), ("rcm_rule", RCM_RULES), ("text_input", TEXT_INPUTS), ("feature_norm", ("per_dim", "global", "none"))):
             if getattr(self, name) not in allowed:

@@ -51,20 +51,24 @@ def encoders_dir(pretrained: str | Path) -> Path:
     raise FileNotFoundError(f"{root}: neither a pre-training run (encoders/encoders.json) nor an encoders directory")
 
 
-def training_instructions(data, sources: Sequence[str]) -> list:
-    """The instructions of `sources` in order: split names of `data`, or R2R-format JSON
-    files (anything ending in .json), e.g. speaker-augmented paths."""
+def training_instructions(data, sources: Sequence[str], repeats: Sequence[int] = ()) -> list:
+    """The instructions of `sources` in order, each source `repeats[i]` times (once when
+    `repeats` is empty): split names of `data`, or R2R-format JSON files (anything ending in
+    .json), e.g. speaker-augmented paths."""
     from altr.data.records import load_split_file, to_instructions
 
+    if repeats and len(repeats) != len(sources):
+        raise ValueError(f"training data: {len(repeats)} repeat counts for {len(sources)} sources {list(sources)}")
     out: list = []
-    for source in sources:
+    for source, times in zip(sources, repeats or [1] * len(sources), strict=True):
         if source.endswith(".json"):
             path = Path(source)
             if not path.is_file():
                 raise FileNotFoundError(f"{path}: training data file not found (AgentConfig.train_data)")
-            out += to_instructions(load_split_file(path))
+            items = to_instructions(load_split_file(path))
         else:
-            out += data.instructions(source)
+            items = data.instructions(source)
+        out += items * times
     return out
 
 
@@ -151,7 +155,7 @@ class AgentTask(EpochBatches, TrainingTask):
             vocab = Vocab(warm.vocab_tokens)
         else:
             vocab = data.vocab()
-        self.train_instr = training_instructions(data, cfg.train_data)
+        self.train_instr = training_instructions(data, cfg.train_data, cfg.train_data_repeats)
         if cfg.max_train_instructions:
             self.train_instr = self.train_instr[: cfg.max_train_instructions]
         if len(self.train_instr) < cfg.batch_size:
