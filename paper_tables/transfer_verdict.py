@@ -41,6 +41,9 @@ RATE_CONTROL = {"rcm-both-paper": "rcm-none-lr1e-4"}
 # Recipes that are split-lr with one change, set against split-lr to isolate that change.
 ADDS_TO_SPLIT_LR = {"with-projections": "the pre-trained CMA projections apart",
                     "freeze-then-tune": "the frozen first third apart"}
+# A row trained on R2R train and the speaker's augmented pairs (Table 4's ALTR) is named as the
+# same row on train alone, plus this suffix, and is set against that row.
+AUGMENTED = "-aug"
 # The rows a "both" row (both encoders from CMA+NVS) is set against, besides the cold agent:
 # Table 5 takes away a pre-training task, Table 6 an encoder.
 PARTS_OF_BOTH = {"cma": "Table 5: CMA+NVS against CMA alone", "nvs": "Table 5: CMA+NVS against NVS alone",
@@ -79,7 +82,8 @@ def comparisons(rows: dict[str, list[Path]]) -> list[tuple[str, str, str]]:
     """Every warm-started row against its agent's cold row; a frozen-encoder probe row
     (recipe "frozen") against the cold agent with its randomly initialised encoders frozen; a
     CMA+NVS row against each part of it (PARTS_OF_BOTH) under the same recipe; a recipe of
-    ADDS_TO_SPLIT_LR against split-lr; the rate control."""
+    ADDS_TO_SPLIT_LR against split-lr; a row on train + augmented pairs against the same row
+    on train alone; the rate control."""
     out = []
     for name in rows:
         agent, warm, *recipe = name.split("-", 2)
@@ -101,6 +105,10 @@ def comparisons(rows: dict[str, list[Path]]) -> list[tuple[str, str, str]]:
         base = "-".join([agent, warm, "split-lr"])
         if recipe and recipe[0] in ADDS_TO_SPLIT_LR and base in rows:
             out.append((name, base, f"{name} beats {base} ({ADDS_TO_SPLIT_LR[recipe[0]]})"))
+    for name in rows:  # the augmented pairs apart (Table 4)
+        base = name.removesuffix(AUGMENTED)
+        if name.endswith(AUGMENTED) and base in rows:
+            out.append((name, base, f"{name} beats {base} (the augmented pairs apart)"))
     for warm, cold in RATE_CONTROL.items():
         if warm in rows and cold in rows:
             out.append((warm, cold, f"{warm} beats {cold} (both at the paper recipe's rate)"))
@@ -153,9 +161,11 @@ def build(data_dir: Path, transfer_dir: Path = TRANSFER_DIR, baseline_dir: Path 
 
 
 def row_label(name: str) -> str:
-    agent, warm, *recipe = name.split("-", 2)
+    augmented = name.endswith(AUGMENTED)
+    agent, warm, *recipe = name.removesuffix(AUGMENTED).split("-", 2)
     label = AGENT_LABELS[agent] + (", no pre-training" if warm == "none" else f", warm start: {WARM_LABELS[warm]}")
-    return label + (f": {RECIPE_LABELS.get(recipe[0], recipe[0])}" if recipe else "")
+    label += f": {RECIPE_LABELS.get(recipe[0], recipe[0])}" if recipe else ""
+    return label + (", on R2R train + the speaker's augmented pairs (Table 4)" if augmented else "")
 
 
 def paper_row(name: str) -> dict | None:

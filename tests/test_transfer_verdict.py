@@ -47,6 +47,23 @@ def test_a_both_row_meets_each_part_of_it_and_a_one_change_recipe_meets_split_lr
                      ("rcm-both-with-projections", "rcm-both-split-lr")]
 
 
+def test_a_row_on_augmented_pairs_meets_the_cold_agent_and_the_same_row_on_train_alone(tmp_path):
+    transfer, baseline = tmp_path / "transfer", tmp_path / "baseline"
+    _release(baseline, "rcm-seed0")
+    for name in ("rcm-both-same-lr-seed0", "rcm-both-same-lr-aug-seed0", "rcm-both-paper-aug-seed0"):
+        _release(transfer, name)
+    rows = transfer_verdict.collect_rows(transfer, baseline)
+    assert [p.name for p in rows["rcm-both-same-lr-aug"]] == ["rcm-both-same-lr-aug-seed0"]
+    assert transfer_verdict.comparisons(rows) == [
+        ("rcm-both-paper-aug", "rcm-none", "rcm-both-paper-aug beats rcm-none"),
+        ("rcm-both-same-lr", "rcm-none", "rcm-both-same-lr beats rcm-none"),
+        ("rcm-both-same-lr-aug", "rcm-none", "rcm-both-same-lr-aug beats rcm-none"),
+        ("rcm-both-same-lr-aug", "rcm-both-same-lr", "rcm-both-same-lr-aug beats rcm-both-same-lr (the augmented pairs apart)")]
+    assert transfer_verdict.row_label("rcm-both-same-lr-aug") == (
+        "RCM, warm start: both encoders from CMA+NVS: every parameter at the cold rate, "
+        "on R2R train + the speaker's augmented pairs (Table 4)")
+
+
 def test_each_row_shows_the_papers_row_of_the_same_warm_start():
     from paper_tables.paper_numbers import TABLE5_TASK_ABLATION, TABLE6_ENCODER_ABLATION
 
