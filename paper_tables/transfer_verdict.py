@@ -83,7 +83,8 @@ def comparisons(rows: dict[str, list[Path]]) -> list[tuple[str, str, str]]:
     (recipe "frozen") against the cold agent with its randomly initialised encoders frozen; a
     CMA+NVS row against each part of it (PARTS_OF_BOTH) under the same recipe; a recipe of
     ADDS_TO_SPLIT_LR against split-lr; a row on train + augmented pairs against the same row
-    on train alone; the rate control."""
+    on train alone, and a warm-started one against the cold agent on the same mixture; the
+    rate control."""
     out = []
     for name in rows:
         agent, warm, *recipe = name.split("-", 2)
@@ -105,10 +106,12 @@ def comparisons(rows: dict[str, list[Path]]) -> list[tuple[str, str, str]]:
         base = "-".join([agent, warm, "split-lr"])
         if recipe and recipe[0] in ADDS_TO_SPLIT_LR and base in rows:
             out.append((name, base, f"{name} beats {base} ({ADDS_TO_SPLIT_LR[recipe[0]]})"))
-    for name in rows:  # the augmented pairs apart (Table 4)
-        base = name.removesuffix(AUGMENTED)
+    for name in rows:  # the augmented pairs apart, and the warm start apart on them (Table 4)
+        base, cold = name.removesuffix(AUGMENTED), f"{name.split('-')[0]}-none{AUGMENTED}"
         if name.endswith(AUGMENTED) and base in rows:
             out.append((name, base, f"{name} beats {base} (the augmented pairs apart)"))
+        if name.endswith(AUGMENTED) and name != cold and cold in rows:
+            out.append((name, cold, f"{name} beats {cold} (both on train + augmented pairs)"))
     for warm, cold in RATE_CONTROL.items():
         if warm in rows and cold in rows:
             out.append((warm, cold, f"{warm} beats {cold} (both at the paper recipe's rate)"))

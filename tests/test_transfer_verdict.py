@@ -50,7 +50,7 @@ def test_a_both_row_meets_each_part_of_it_and_a_one_change_recipe_meets_split_lr
 def test_a_row_on_augmented_pairs_meets_the_cold_agent_and_the_same_row_on_train_alone(tmp_path):
     transfer, baseline = tmp_path / "transfer", tmp_path / "baseline"
     _release(baseline, "rcm-seed0")
-    for name in ("rcm-both-same-lr-seed0", "rcm-both-same-lr-aug-seed0", "rcm-both-paper-aug-seed0"):
+    for name in ("rcm-both-same-lr-seed0", "rcm-both-same-lr-aug-seed0", "rcm-both-paper-aug-seed0", "rcm-none-aug-seed0"):
         _release(transfer, name)
     rows = transfer_verdict.collect_rows(transfer, baseline)
     assert [p.name for p in rows["rcm-both-same-lr-aug"]] == ["rcm-both-same-lr-aug-seed0"]
@@ -58,7 +58,10 @@ def test_a_row_on_augmented_pairs_meets_the_cold_agent_and_the_same_row_on_train
         ("rcm-both-paper-aug", "rcm-none", "rcm-both-paper-aug beats rcm-none"),
         ("rcm-both-same-lr", "rcm-none", "rcm-both-same-lr beats rcm-none"),
         ("rcm-both-same-lr-aug", "rcm-none", "rcm-both-same-lr-aug beats rcm-none"),
-        ("rcm-both-same-lr-aug", "rcm-both-same-lr", "rcm-both-same-lr-aug beats rcm-both-same-lr (the augmented pairs apart)")]
+        ("rcm-both-paper-aug", "rcm-none-aug", "rcm-both-paper-aug beats rcm-none-aug (both on train + augmented pairs)"),
+        ("rcm-both-same-lr-aug", "rcm-both-same-lr", "rcm-both-same-lr-aug beats rcm-both-same-lr (the augmented pairs apart)"),
+        ("rcm-both-same-lr-aug", "rcm-none-aug", "rcm-both-same-lr-aug beats rcm-none-aug (both on train + augmented pairs)"),
+        ("rcm-none-aug", "rcm-none", "rcm-none-aug beats rcm-none (the augmented pairs apart)")]
     assert transfer_verdict.row_label("rcm-both-same-lr-aug") == (
         "RCM, warm start: both encoders from CMA+NVS: every parameter at the cold rate, "
         "on R2R train + the speaker's augmented pairs (Table 4)")
