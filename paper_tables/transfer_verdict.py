@@ -32,7 +32,7 @@ from paper_tables.paper_numbers import TABLE5_TASK_ABLATION, TABLE6_ENCODER_ABLA
 
 TRANSFER_DIR = REPO_ROOT / "docs" / "results" / "real-transfer"
 BASELINE_DIR = REPO_ROOT / "docs" / "results" / "real-agents-line-of-sight"
-RUN_NAME = re.compile(r"^(?P<row>(?P<agent>rcm|sf)-(?P<warm>none|language|visual|both|cma|nvs)-(?P<recipe>[a-z0-9.-]+))"
+RUN_NAME = re.compile(r"^(?P<row>(?P<agent>rcm|sf)-(?P<warm>none|language|visual|both|cma|nvs|psheavy)-(?P<recipe>[a-z0-9.-]+))"
                       r"-seed(?P<seed>\d+)$")
 BASELINE_NAME = re.compile(r"^(?P<agent>rcm|sf)-seed(?P<seed>\d+)$")
 # (row A, row B, claim): every warm-started row against its agent's cold baseline, and the
@@ -44,6 +44,9 @@ ADDS_TO_SPLIT_LR = {"with-projections": "the pre-trained CMA projections apart",
 # A row trained on R2R train and the speaker's augmented pairs (Table 4's ALTR) is named as the
 # same row on train alone, plus this suffix, and is set against that row.
 AUGMENTED = "-aug"
+# Warm starts from a CMA+NVS run with one pre-training change, each set against the "both" row
+# (the paper's CMA+NVS run) under the same recipe.
+VARIANTS_OF_BOTH = {"psheavy": "the pre-training negatives apart: 7 PS, 2 RW, 1 PR per positive against 4, 3, 3"}
 # The rows a "both" row (both encoders from CMA+NVS) is set against, besides the cold agent:
 # Table 5 takes away a pre-training task, Table 6 an encoder.
 PARTS_OF_BOTH = {"cma": "Table 5: CMA+NVS against CMA alone", "nvs": "Table 5: CMA+NVS against NVS alone",
@@ -61,7 +64,8 @@ RECIPE_LABELS = {"paper": "every parameter at a tenth of the cold rate (the pape
                  "frozen": "both encoders frozen for the whole run, the new layers at the cold rate (the probe)"}
 WARM_LABELS = {"both": "both encoders from CMA+NVS", "language": "the language encoder from CMA+NVS",
                "visual": "the visual encoder from CMA+NVS", "cma": "both encoders from CMA alone",
-               "nvs": "both encoders from NVS alone"}
+               "nvs": "both encoders from NVS alone",
+               "psheavy": "both encoders from CMA+NVS with 7 PS, 2 RW, 1 PR negatives per positive"}
 
 
 def collect_rows(transfer_dir: Path = TRANSFER_DIR, baseline_dir: Path = BASELINE_DIR) -> dict[str, list[Path]]:
@@ -82,7 +86,8 @@ def comparisons(rows: dict[str, list[Path]]) -> list[tuple[str, str, str]]:
     """Every warm-started row against its agent's cold row; a frozen-encoder probe row
     (recipe "frozen") against the cold agent with its randomly initialised encoders frozen; a
     CMA+NVS row against each part of it (PARTS_OF_BOTH) under the same recipe; a recipe of
-    ADDS_TO_SPLIT_LR against split-lr; a row on train + augmented pairs against the same row
+    ADDS_TO_SPLIT_LR against split-lr; a CMA+NVS variant (VARIANTS_OF_BOTH) against the
+    paper's CMA+NVS run under the same recipe; a row on train + augmented pairs against the same row
     on train alone, and a warm-started one against the cold agent on the same mixture; the
     rate control."""
     out = []
@@ -101,6 +106,11 @@ def comparisons(rows: dict[str, list[Path]]) -> list[tuple[str, str, str]]:
             other = "-".join([agent, part, *recipe])
             if warm == "both" and other in rows:
                 out.append((name, other, f"{name} beats {other} ({table})"))
+    for name in rows:  # a CMA+NVS run with one pre-training change, against the paper's CMA+NVS run
+        agent, warm, *recipe = name.split("-", 2)
+        other = "-".join([agent, "both", *recipe])
+        if warm in VARIANTS_OF_BOTH and other in rows:
+            out.append((name, other, f"{name} beats {other} ({VARIANTS_OF_BOTH[warm]})"))
     for name in rows:  # a recipe that adds one thing to split-lr, against split-lr
         agent, warm, *recipe = name.split("-", 2)
         base = "-".join([agent, warm, "split-lr"])
@@ -179,6 +189,8 @@ def paper_row(name: str) -> dict | None:
         return None
     if warm in ("language", "visual"):
         return TABLE6_ENCODER_ABLATION[(warm == "visual", warm == "language")] if agent == "rcm" else None
+    if warm in VARIANTS_OF_BOTH:
+        warm = "both"
     return TABLE5_TASK_ABLATION[(PAPER_AGENT_KEYS[agent], warm in ("cma", "both"), warm in ("nvs", "both"))]
 
 
