@@ -91,7 +91,8 @@ class RunConfig:
     def semantic_dict(self) -> dict[str, Any]:
         """The fields that change the result (NON_SEMANTIC left out, DIGEST_ONLY_WHEN_SET ones
         left out at their default)."""
-        defaults = {f.name: f.default for f in dataclasses.fields(self)}
+        # Defaults in the JSON form of to_dict (tuples as lists), so a tuple field at its default is left out.
+        defaults = {f.name: list(f.default) if isinstance(f.default, tuple) else f.default for f in dataclasses.fields(self)}
         return {k: v for k, v in self.to_dict().items() if k not in self.NON_SEMANTIC
                 and not (k in self.DIGEST_ONLY_WHEN_SET and v == defaults[k])}
 
