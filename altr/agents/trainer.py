@@ -57,9 +57,7 @@ def training_instructions(data, sources: Sequence[str], repeats: Sequence[int] =
     .json), e.g. speaker-augmented paths."""
     from altr.data.records import load_split_file, to_instructions
 
-    if repeats and len(repeats) != len(sources):
-        raise ValueError(f"training data: {len(repeats)} repeat counts for {len(sources)} sources {list(sources)}")
-    out: list = []
+    out: list = []  # AgentConfig checks one count per source; strict zip guards other callers
     for source, times in zip(sources, repeats or [1] * len(sources), strict=True):
         if source.endswith(".json"):
             path = Path(source)
