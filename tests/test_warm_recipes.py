@@ -99,3 +99,16 @@ def test_projections_are_refused_without_a_cma_checkpoint(smoke_data_dir, tmp_pa
     _fake_cma_run(tmp_path / "pre", language, visual, tasks=("nvs",))
     with pytest.raises(ValueError, match="without CMA"):
         AgentTask(cfg, Distributed("cpu")).build(None)
+
+
+@pytest.mark.parametrize("rule", ["pretraining", "agent"])
+def test_warm_view_dropout_comes_from_the_pretraining_or_the_agent(rule, smoke_data_dir, tmp_path):
+    _, visual = fake_encoders(smoke_data_dir, tmp_path / "pre")  # pre-trained without view dropout
+    cfg = smoke_cfg(smoke_data_dir, tmp_path / "run", warm_start="both", pretrained=str(tmp_path / "pre"),
+                    view_dropout=0.2, warm_view_dropout=rule, val_max_instructions=2)
+    task = AgentTask(cfg, Distributed("cpu"))
+    task.build(None)
+    assert task.model.visual.cfg.view_dropout == (0.2 if rule == "agent" else visual.cfg.view_dropout)
+    assert weights_digest(task.model.visual) == weights_digest(visual)  # the weights transfer either way
+    with pytest.raises(ValueError, match="warm_view_dropout='agent' sets a warm-started visual"):
+        AgentConfig.preset("real", warm_view_dropout="agent", warm_start="language", pretrained="p")

@@ -58,8 +58,9 @@ Choices the paper leaves open (Sec. 5.2 / 6.1), stated once here:
   `frozen_encoder_steps` also serves the frozen-encoder probe: the encoders (pre-trained or
   randomly initialised) stay frozen for the whole run and only the navigator's layers learn.
 - When an encoder is warm-started its sizes (and, for the visual encoder, its feature
-  normalisation and move input) come from the pre-training run's encoders.json, not from
-  this config; the vocabulary too, for the language encoder.
+  normalisation, move input and view dropout) come from the pre-training run's encoders.json,
+  not from this config; the vocabulary too, for the language encoder. `warm_view_dropout="agent"`
+  gives the warm-started visual encoder this config's `view_dropout` instead.
 
 Presets: "paper" has the paper's sizes and optimisers (batch size and steps are ours).
 "smoke" and "default" deviate on purpose, as pre-training's small presets do: Adam with lr
@@ -81,6 +82,7 @@ MOVE_INPUTS = ("previous", "next", "none")
 RCM_RULES = ("interleaved", "mixed", "imitation")
 WARM_RECIPES = ("split-lr", "paper", "same-lr", "freeze-then-tune", "with-projections")
 TEXT_INPUTS = ("instruction", "none")
+WARM_VIEW_DROPOUTS = ("pretraining", "agent")
 
 
 @dataclass
@@ -91,6 +93,10 @@ class AgentConfig(RunConfig):
     warm_recipe: str = "split-lr"  # how a warm-started agent trains (WARM_RECIPES, module docstring)
     warm_projections: bool = False  # the text-attention query from the pre-trained CMA projections
     frozen_encoder_steps: int = 0  # the language and visual encoders get no update before this step
+    # A warm-started visual encoder's dropout on the views: "pretraining" keeps the rate it was
+    # pre-trained with (its encoders.json: 0.3 on the real data), "agent" uses `view_dropout`, the
+    # cold agent's rate (0.1), so that warm and cold agents regularise their views alike.
+    warm_view_dropout: str = "pretraining"
     # Inputs
     text_input: str = "instruction"  # "none": the text-free control (every instruction empty)
     # What the agent trains on, in order: split names of the data dir ("train") and/or R2R-format
@@ -141,10 +147,10 @@ class AgentConfig(RunConfig):
     # their default, so adding one does not retrain every cached run (paper_tables.run_cache).
     KEYED_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("train_data", "warm_recipe", "warm_projections",
                                                       "frozen_encoder_steps", "stop_on_revisit",
-                                                      "train_data_repeats")
+                                                      "train_data_repeats", "warm_view_dropout")
     # Added after runs were released: a released run's config digest must not change.
     DIGEST_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("warm_recipe", "warm_projections", "frozen_encoder_steps",
-                                                       "stop_on_revisit", "train_data_repeats")
+                                                       "stop_on_revisit", "train_data_repeats", "warm_view_dropout")
     # Fields that change how a trained agent decodes, not what it learns: a released run may be
     # decoded again with them changed (python -m altr.agents redecode).
     DECODING: ClassVar[tuple[str, ...]] = ("stop_on_revisit",)
@@ -170,7 +176,8 @@ class AgentConfig(RunConfig):
             raise ValueError(f"AgentConfig.train_data_repeats needs one count >= 1 per source of train_data "
                              f"{list(self.train_data)}, got {list(self.train_data_repeats)}")
         for name, allowed in (("agent", AGENTS), ("warm_start", WARM_STARTS), ("warm_recipe", WARM_RECIPES), ("optimizer", OPTIMIZERS),
-                              ("move_input", MOVE_INPUTS), ("rcm_rule", RCM_RULES), ("text_input", TEXT_INPUTS), ("feature_norm", ("per_dim", "global", "none"))):
+                              ("move_input", MOVE_INPUTS), ("rcm_rule", RCM_RULES), ("text_input", TEXT_INPUTS),
+                              ("warm_view_dropout", WARM_VIEW_DROPOUTS), ("feature_norm", ("per_dim", "global", "none"))):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"AgentConfig.{name} must be one of {allowed}, got {getattr(self, name)!r}")
         if self.warm_start != "none" and not self.pretrained:
@@ -181,6 +188,9 @@ class AgentConfig(RunConfig):
         if self.warm_projections and self.warm_start != "both":
             raise ValueError("AgentConfig: warm_projections pairs the pre-trained language and visual encoders "
                              f"through their CMA projections; it needs warm_start='both', got {self.warm_start!r}")
+        if self.warm_view_dropout != "pretraining" and not self.warm_visual():
+            raise ValueError(f"AgentConfig: warm_view_dropout={self.warm_view_dropout!r} sets a warm-started visual "
+                             f"encoder's dropout; warm_start={self.warm_start!r} warm-starts none")
         if self.frozen_encoder_steps < 0:
             raise ValueError(f"AgentConfig.frozen_encoder_steps must be >= 0, got {self.frozen_encoder_steps}")
         for name in ("batch_size", "steps", "max_steps", "log_every", "checkpoint_every"):

@@ -17,7 +17,7 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -212,6 +212,8 @@ class AgentTask(EpochBatches, TrainingTask):
         if warm is not None:
             lang = warm.language.cfg if cfg.warm_language() else model.cfg.language
             vis = warm.visual.cfg if cfg.warm_visual() else model.cfg.visual
+            if cfg.warm_visual() and cfg.warm_view_dropout == "agent":
+                vis = replace(vis, view_dropout=cfg.view_dropout)  # a training choice, not the encoder's shape
             if vis.feature_dim != table.dim:
                 raise ValueError(f"{cfg.pretrained}: visual encoder reads {vis.feature_dim}-d features, "
                                  f"{cfg.feature_source!r} has {table.dim}")
