@@ -26,7 +26,7 @@ from paper_tables.agent_runs import (
     pretraining_run,
     scale_note,
 )
-from paper_tables.augmented_data import augmented_set, speaker_request, training_file
+from paper_tables.augmented_data import AugmentedSet, augmented_set, speaker_request, training_file
 from paper_tables.cli import table_main
 from paper_tables.common import (
     TableOptions,
@@ -74,6 +74,15 @@ def write_submission(record: RunRecord, options: TableOptions) -> Any:
     return path
 
 
+def human_repeats(options: TableOptions, aug: AugmentedSet) -> int:
+    """How many times R2R train enters ALTR's epoch beside the augmented pairs: as many whole
+    copies as the augmented set holds, so that about half of every batch is human-written (one
+    copy beside the real scale's 160 k pairs would be 8%)."""
+    from altr.data import DataDir
+
+    return max(1, len(aug.records) // len(DataDir(options.data_dir).instructions("train")))
+
+
 def leaderboard_runs(options: TableOptions, cache: RunCache) -> tuple[TableOptions, dict[str, RunRecord]]:
     """RCM without pre-training, ALTR on R2R train and ALTR as the paper trains it (RCM
     warm-started from CMA+NVS, on R2R train plus the augmented set, ours or --augmented), one
@@ -84,7 +93,8 @@ def leaderboard_runs(options: TableOptions, cache: RunCache) -> tuple[TableOptio
     single = dataclasses.replace(options, seeds=())
     rows = {**baseline_and_altr_rows(source),
             "altr_aug": AgentRow("rcm", "both", source, "rcm/warm-CMA+NVS/train+aug",
-                                 {"train_data": ("train", str(training_file(cache, aug)))})}
+                                 {"train_data": ("train", str(training_file(cache, aug))),
+                                  "train_data_repeats": (human_repeats(options, aug), 1)})}
     return single, {name: runs[0] for name, runs in agent_row_runs(single, cache, rows).items()}
 
 
@@ -121,7 +131,8 @@ def run(options: TableOptions, cache: RunCache) -> TableResult:
                "often stops at once: it is not the official Random agent (a random heading, then five steps "
                "forward), which scores SR 15.6 / SPL 14.4 on the real val unseen (REFERENCE.md).",
                f"'{ALTR_ROW}' is the paper's ALTR: RCM warm-started from CMA+NVS, trained on R2R train plus "
-               "the augmented set of Table 2 (the submission is its). The augmented data moves ALTR's val-unseen "
+               f"the augmented set of Table 2, R2R train {altr_aug.config['train_data_repeats'][0]} times in each epoch so that about "
+               "half of every batch is human-written (the submission is its). The augmented data moves ALTR's val-unseen "
                f"SPL from {spl['train']:.1f} (train only) to {spl['train+aug']:.1f}. Our RCM baseline is trained "
                "on R2R train only.",
                scale_note(first)],

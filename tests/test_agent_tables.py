@@ -196,6 +196,9 @@ def test_table4_lists_the_leaderboard_beside_ours_and_writes_a_test_submission(a
     assert train_data[0] == "train" and Path(train_data[1]).is_file() and len(train_data) == 2
     assert Path(train_data[1]).parent == [r for r in cache.used if r.kind == "speaker"][0].run_dir
     assert augmented.config["warm_start"] == "both"
+    n_pairs = sum(len(r["instructions"]) for r in json.loads(Path(train_data[1]).read_text()))
+    n_train = len(DataDir(smoke_data_dir).instructions("train"))
+    assert list(augmented.config["train_data_repeats"]) == [max(1, n_pairs // n_train), 1]  # about half human
     assert all(r["split"] == "test" for r in table.rows if r["source"] == "paper")
     submission = json.loads(table.files["submission"].read_text())
     test_ids = {i.instr_id for i in DataDir(smoke_data_dir).instructions("test")}
