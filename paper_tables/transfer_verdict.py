@@ -32,8 +32,6 @@ from paper_tables.paper_numbers import TABLE5_TASK_ABLATION, TABLE6_ENCODER_ABLA
 
 TRANSFER_DIR = REPO_ROOT / "docs" / "results" / "real-transfer"
 BASELINE_DIR = REPO_ROOT / "docs" / "results" / "real-agents-line-of-sight"
-RUN_NAME = re.compile(r"^(?P<row>(?P<agent>rcm|sf)-(?P<warm>none|language|visual|both|cma|nvs|psheavy)-(?P<recipe>[a-z0-9.-]+))"
-                      r"-seed(?P<seed>\d+)$")
 BASELINE_NAME = re.compile(r"^(?P<agent>rcm|sf)-seed(?P<seed>\d+)$")
 # (row A, row B, claim): every warm-started row against its agent's cold baseline, and the
 # paper's recipe against the cold agent at the paper recipe's rate (the rate apart).
@@ -41,12 +39,21 @@ RATE_CONTROL = {"rcm-both-paper": "rcm-none-lr1e-4"}
 # Recipes that are split-lr with one change, set against split-lr to isolate that change.
 ADDS_TO_SPLIT_LR = {"with-projections": "the pre-trained CMA projections apart",
                     "freeze-then-tune": "the frozen first third apart"}
-# A row trained on R2R train and the speaker's augmented pairs (Table 4's ALTR) is named as the
-# same row on train alone, plus this suffix, and is set against that row.
+# A row with one training change is named as the row without it plus a suffix, and is set
+# against that row. "-aug": trained on R2R train and the speaker's augmented pairs (Table 4's
+# ALTR); "-agent-dropout": the warm-started visual encoder drops views at the cold agent's rate
+# (warm_view_dropout="agent").
 AUGMENTED = "-aug"
+SUFFIXES = {AUGMENTED: ("the augmented pairs apart", ", on R2R train + the speaker's augmented pairs (Table 4)"),
+            "-agent-dropout": ("the view dropout apart: the cold agent's 0.1 against pre-training's 0.3",
+                               ", views dropped at the cold agent's rate (0.1, not pre-training's 0.3)")}
 # Warm starts from a CMA+NVS run with one pre-training change, each set against the "both" row
 # (the paper's CMA+NVS run) under the same recipe.
-VARIANTS_OF_BOTH = {"psheavy": "the pre-training negatives apart: 7 PS, 2 RW, 1 PR per positive against 4, 3, 3"}
+NEGATIVES_OF_VARIANT = {"psheavy": "7 PS, 2 RW, 1 PR", "ps9": "9 PS, 1 RW, no PR"}  # per positive
+VARIANTS_OF_BOTH = {warm: f"the pre-training negatives apart: {negatives} per positive against 4, 3, 3"
+                    for warm, negatives in NEGATIVES_OF_VARIANT.items()}
+# A variant that pushes another one further, set against it too under the same recipe.
+PUSHES_FURTHER = {"ps9": ("psheavy", "still more PS negatives, no PR")}
 # The rows a "both" row (both encoders from CMA+NVS) is set against, besides the cold agent:
 # Table 5 takes away a pre-training task, Table 6 an encoder.
 PARTS_OF_BOTH = {"cma": "Table 5: CMA+NVS against CMA alone", "nvs": "Table 5: CMA+NVS against NVS alone",
@@ -65,7 +72,10 @@ RECIPE_LABELS = {"paper": "every parameter at a tenth of the cold rate (the pape
 WARM_LABELS = {"both": "both encoders from CMA+NVS", "language": "the language encoder from CMA+NVS",
                "visual": "the visual encoder from CMA+NVS", "cma": "both encoders from CMA alone",
                "nvs": "both encoders from NVS alone",
-               "psheavy": "both encoders from CMA+NVS with 7 PS, 2 RW, 1 PR negatives per positive"}
+               **{warm: f"both encoders from CMA+NVS with {negatives} negatives per positive"
+                  for warm, negatives in NEGATIVES_OF_VARIANT.items()}}
+RUN_NAME = re.compile(rf"^(?P<row>(?P<agent>rcm|sf)-(?P<warm>{'|'.join(['none', *WARM_LABELS])})-(?P<recipe>[a-z0-9.-]+))"
+                      r"-seed(?P<seed>\d+)$")
 
 
 def collect_rows(transfer_dir: Path = TRANSFER_DIR, baseline_dir: Path = BASELINE_DIR) -> dict[str, list[Path]]:
@@ -111,15 +121,22 @@ def comparisons(rows: dict[str, list[Path]]) -> list[tuple[str, str, str]]:
         other = "-".join([agent, "both", *recipe])
         if warm in VARIANTS_OF_BOTH and other in rows:
             out.append((name, other, f"{name} beats {other} ({VARIANTS_OF_BOTH[warm]})"))
+        if warm in PUSHES_FURTHER:
+            pushed, apart = PUSHES_FURTHER[warm]
+            further = "-".join([agent, pushed, *recipe])
+            if further in rows:
+                out.append((name, further, f"{name} beats {further} ({apart})"))
     for name in rows:  # a recipe that adds one thing to split-lr, against split-lr
         agent, warm, *recipe = name.split("-", 2)
         base = "-".join([agent, warm, "split-lr"])
         if recipe and recipe[0] in ADDS_TO_SPLIT_LR and base in rows:
             out.append((name, base, f"{name} beats {base} ({ADDS_TO_SPLIT_LR[recipe[0]]})"))
-    for name in rows:  # the augmented pairs apart, and the warm start apart on them (Table 4)
-        base, cold = name.removesuffix(AUGMENTED), f"{name.split('-')[0]}-none{AUGMENTED}"
-        if name.endswith(AUGMENTED) and base in rows:
-            out.append((name, base, f"{name} beats {base} (the augmented pairs apart)"))
+    for name in rows:  # one training change apart (SUFFIXES); the warm start apart on augmented pairs
+        for suffix, (apart, _) in SUFFIXES.items():
+            base = name.removesuffix(suffix)
+            if name.endswith(suffix) and base in rows:
+                out.append((name, base, f"{name} beats {base} ({apart})"))
+        cold = f"{name.split('-')[0]}-none{AUGMENTED}"
         if name.endswith(AUGMENTED) and name != cold and cold in rows:
             out.append((name, cold, f"{name} beats {cold} (both on train + augmented pairs)"))
     for warm, cold in RATE_CONTROL.items():
@@ -173,18 +190,31 @@ def build(data_dir: Path, transfer_dir: Path = TRANSFER_DIR, baseline_dir: Path 
                                       "summary": summary_table(rows, results)}
 
 
+def without_suffixes(name: str) -> tuple[str, list[str]]:
+    """The row name without its SUFFIXES, and their labels in the order they were added."""
+    labels: list[str] = []
+    stripped = True
+    while stripped:
+        stripped = False
+        for suffix, (_, label) in SUFFIXES.items():
+            if name.endswith(suffix):
+                name, stripped = name.removesuffix(suffix), True
+                labels.insert(0, label)
+    return name, labels
+
+
 def row_label(name: str) -> str:
-    augmented = name.endswith(AUGMENTED)
-    agent, warm, *recipe = name.removesuffix(AUGMENTED).split("-", 2)
+    base, suffix_labels = without_suffixes(name)
+    agent, warm, *recipe = base.split("-", 2)
     label = AGENT_LABELS[agent] + (", no pre-training" if warm == "none" else f", warm start: {WARM_LABELS[warm]}")
     label += f": {RECIPE_LABELS.get(recipe[0], recipe[0])}" if recipe else ""
-    return label + (", on R2R train + the speaker's augmented pairs (Table 4)" if augmented else "")
+    return label + "".join(suffix_labels)
 
 
 def paper_row(name: str) -> dict | None:
     """The paper's numbers for the same agent and warm start (Table 5 by pre-training task,
     Table 6 by encoder), or None: the paper has no frozen-encoder probe, and its Table 6 is RCM's."""
-    agent, warm, *recipe = name.split("-", 2)
+    agent, warm, *recipe = without_suffixes(name)[0].split("-", 2)
     if recipe == ["frozen"]:
         return None
     if warm in ("language", "visual"):

@@ -70,11 +70,12 @@ def test_a_row_on_augmented_pairs_meets_the_cold_agent_and_the_same_row_on_train
 def test_a_pre_training_variant_meets_the_papers_cma_nvs_run_under_the_same_recipe(tmp_path):
     transfer, baseline = tmp_path / "transfer", tmp_path / "baseline"
     _release(baseline, "rcm-seed0")
-    for name in ("rcm-both-same-lr-seed0", "rcm-psheavy-same-lr-seed0", "rcm-psheavy-paper-seed0"):
+    for name in ("rcm-both-same-lr-seed0", "rcm-psheavy-same-lr-seed0", "rcm-psheavy-paper-seed0", "rcm-ps9-same-lr-seed0"):
         _release(transfer, name)
     pairs = [(a, b) for a, b, _ in transfer_verdict.comparisons(transfer_verdict.collect_rows(transfer, baseline))]
-    assert pairs == [("rcm-both-same-lr", "rcm-none"), ("rcm-psheavy-paper", "rcm-none"),
-                     ("rcm-psheavy-same-lr", "rcm-none"), ("rcm-psheavy-same-lr", "rcm-both-same-lr")]
+    assert pairs == [("rcm-both-same-lr", "rcm-none"), ("rcm-ps9-same-lr", "rcm-none"), ("rcm-psheavy-paper", "rcm-none"),
+                     ("rcm-psheavy-same-lr", "rcm-none"), ("rcm-ps9-same-lr", "rcm-both-same-lr"),
+                     ("rcm-ps9-same-lr", "rcm-psheavy-same-lr"), ("rcm-psheavy-same-lr", "rcm-both-same-lr")]
     assert transfer_verdict.paper_row("rcm-psheavy-same-lr") == transfer_verdict.paper_row("rcm-both-same-lr")
 
 
@@ -91,3 +92,20 @@ def test_each_row_shows_the_papers_row_of_the_same_warm_start():
 
 def test_the_committed_verdicts_are_what_the_released_runs_give(real_data_dir):
     assert transfer_verdict.main(["--data-dir", str(real_data_dir), "--check"]) == 0
+
+
+def test_a_row_with_the_agents_view_dropout_meets_the_same_row_with_pretrainings(tmp_path):
+    transfer, baseline = tmp_path / "transfer", tmp_path / "baseline"
+    _release(baseline, "rcm-seed0")
+    for name in ("rcm-both-same-lr-seed0", "rcm-both-same-lr-agent-dropout-seed0"):
+        _release(transfer, name)
+    assert transfer_verdict.comparisons(transfer_verdict.collect_rows(transfer, baseline)) == [
+        ("rcm-both-same-lr", "rcm-none", "rcm-both-same-lr beats rcm-none"),
+        ("rcm-both-same-lr-agent-dropout", "rcm-none", "rcm-both-same-lr-agent-dropout beats rcm-none"),
+        ("rcm-both-same-lr-agent-dropout", "rcm-both-same-lr", "rcm-both-same-lr-agent-dropout beats rcm-both-same-lr "
+         "(the view dropout apart: the cold agent's 0.1 against pre-training's 0.3)")]
+    assert transfer_verdict.row_label("rcm-both-same-lr-aug-agent-dropout") == (
+        "RCM, warm start: both encoders from CMA+NVS: every parameter at the cold rate, "
+        "on R2R train + the speaker's augmented pairs (Table 4), views dropped at the cold agent's rate "
+        "(0.1, not pre-training's 0.3)")
+    assert transfer_verdict.paper_row("rcm-both-frozen-agent-dropout") is None
