@@ -53,7 +53,8 @@ NEGATIVES_OF_VARIANT = {"psheavy": "7 PS, 2 RW, 1 PR", "ps9": "9 PS, 1 RW, no PR
 VARIANTS_OF_BOTH = {warm: f"the pre-training negatives apart: {negatives} per positive against 4, 3, 3"
                     for warm, negatives in NEGATIVES_OF_VARIANT.items()}
 # A variant that pushes another one further, set against it too under the same recipe.
-PUSHES_FURTHER = {"ps9": ("psheavy", "still more PS negatives, no PR")}
+PUSHES_FURTHER = {"ps9": ("psheavy", "still more PS negatives, no PR"),
+                  "ps9long": ("ps9", "pre-training half as long again: 6,600 steps against 4,400")}
 # The rows a "both" row (both encoders from CMA+NVS) is set against, besides the cold agent:
 # Table 5 takes away a pre-training task, Table 6 an encoder.
 PARTS_OF_BOTH = {"cma": "Table 5: CMA+NVS against CMA alone", "nvs": "Table 5: CMA+NVS against NVS alone",
@@ -73,7 +74,8 @@ WARM_LABELS = {"both": "both encoders from CMA+NVS", "language": "the language e
                "visual": "the visual encoder from CMA+NVS", "cma": "both encoders from CMA alone",
                "nvs": "both encoders from NVS alone",
                **{warm: f"both encoders from CMA+NVS with {negatives} negatives per positive"
-                  for warm, negatives in NEGATIVES_OF_VARIANT.items()}}
+                  for warm, negatives in NEGATIVES_OF_VARIANT.items()},
+               "ps9long": f"both encoders from CMA+NVS with {NEGATIVES_OF_VARIANT['ps9']} negatives per positive, 6,600 steps"}
 RUN_NAME = re.compile(rf"^(?P<row>(?P<agent>rcm|sf)-(?P<warm>{'|'.join(['none', *WARM_LABELS])})-(?P<recipe>[a-z0-9.-]+))"
                       r"-seed(?P<seed>\d+)$")
 
@@ -219,7 +221,7 @@ def paper_row(name: str) -> dict | None:
         return None
     if warm in ("language", "visual"):
         return TABLE6_ENCODER_ABLATION[(warm == "visual", warm == "language")] if agent == "rcm" else None
-    if warm in VARIANTS_OF_BOTH:
+    if warm in VARIANTS_OF_BOTH or warm in PUSHES_FURTHER:  # CMA+NVS with changed pre-training
         warm = "both"
     return TABLE5_TASK_ABLATION[(PAPER_AGENT_KEYS[agent], warm in ("cma", "both"), warm in ("nvs", "both"))]
 

@@ -70,13 +70,16 @@ def test_a_row_on_augmented_pairs_meets_the_cold_agent_and_the_same_row_on_train
 def test_a_pre_training_variant_meets_the_papers_cma_nvs_run_under_the_same_recipe(tmp_path):
     transfer, baseline = tmp_path / "transfer", tmp_path / "baseline"
     _release(baseline, "rcm-seed0")
-    for name in ("rcm-both-same-lr-seed0", "rcm-psheavy-same-lr-seed0", "rcm-psheavy-paper-seed0", "rcm-ps9-same-lr-seed0"):
+    for name in ("rcm-both-same-lr-seed0", "rcm-psheavy-same-lr-seed0", "rcm-psheavy-paper-seed0", "rcm-ps9-same-lr-seed0",
+                 "rcm-ps9long-same-lr-seed0"):
         _release(transfer, name)
     pairs = [(a, b) for a, b, _ in transfer_verdict.comparisons(transfer_verdict.collect_rows(transfer, baseline))]
-    assert pairs == [("rcm-both-same-lr", "rcm-none"), ("rcm-ps9-same-lr", "rcm-none"), ("rcm-psheavy-paper", "rcm-none"),
-                     ("rcm-psheavy-same-lr", "rcm-none"), ("rcm-ps9-same-lr", "rcm-both-same-lr"),
-                     ("rcm-ps9-same-lr", "rcm-psheavy-same-lr"), ("rcm-psheavy-same-lr", "rcm-both-same-lr")]
-    assert transfer_verdict.paper_row("rcm-psheavy-same-lr") == transfer_verdict.paper_row("rcm-both-same-lr")
+    assert pairs == [("rcm-both-same-lr", "rcm-none"), ("rcm-ps9-same-lr", "rcm-none"), ("rcm-ps9long-same-lr", "rcm-none"),
+                     ("rcm-psheavy-paper", "rcm-none"), ("rcm-psheavy-same-lr", "rcm-none"),
+                     ("rcm-ps9-same-lr", "rcm-both-same-lr"), ("rcm-ps9-same-lr", "rcm-psheavy-same-lr"),
+                     ("rcm-ps9long-same-lr", "rcm-ps9-same-lr"), ("rcm-psheavy-same-lr", "rcm-both-same-lr")]
+    for variant in ("rcm-psheavy-same-lr", "rcm-ps9long-same-lr"):
+        assert transfer_verdict.paper_row(variant) == transfer_verdict.paper_row("rcm-both-same-lr")
 
 
 def test_each_row_shows_the_papers_row_of_the_same_warm_start():
