@@ -52,6 +52,10 @@ SUFFIXES = {AUGMENTED: ("the augmented pairs apart", ", on R2R train + the speak
 NEGATIVES_OF_VARIANT = {"psheavy": "7 PS, 2 RW, 1 PR", "ps9": "9 PS, 1 RW, no PR"}  # per positive
 VARIANTS_OF_BOTH = {warm: f"the pre-training negatives apart: {negatives} per positive against 4, 3, 3"
                     for warm, negatives in NEGATIVES_OF_VARIANT.items()}
+# Every CMA+NVS run with changed pre-training, by what changed (the paper's: 4 PS, 3 RW, 3 PR
+# negatives per positive, 4,400 steps).
+PRETRAINING_OF_VARIANT = {**{warm: f"{negatives} negatives per positive" for warm, negatives in NEGATIVES_OF_VARIANT.items()},
+                          "ps9long": f"{NEGATIVES_OF_VARIANT['ps9']} negatives per positive, 6,600 steps"}
 # A variant that pushes another one further, set against it too under the same recipe.
 PUSHES_FURTHER = {"ps9": ("psheavy", "still more PS negatives, no PR"),
                   "ps9long": ("ps9", "pre-training half as long again: 6,600 steps against 4,400")}
@@ -73,9 +77,7 @@ RECIPE_LABELS = {"paper": "every parameter at a tenth of the cold rate (the pape
 WARM_LABELS = {"both": "both encoders from CMA+NVS", "language": "the language encoder from CMA+NVS",
                "visual": "the visual encoder from CMA+NVS", "cma": "both encoders from CMA alone",
                "nvs": "both encoders from NVS alone",
-               **{warm: f"both encoders from CMA+NVS with {negatives} negatives per positive"
-                  for warm, negatives in NEGATIVES_OF_VARIANT.items()},
-               "ps9long": f"both encoders from CMA+NVS with {NEGATIVES_OF_VARIANT['ps9']} negatives per positive, 6,600 steps"}
+               **{warm: f"both encoders from CMA+NVS with {change}" for warm, change in PRETRAINING_OF_VARIANT.items()}}
 RUN_NAME = re.compile(rf"^(?P<row>(?P<agent>rcm|sf)-(?P<warm>{'|'.join(['none', *WARM_LABELS])})-(?P<recipe>[a-z0-9.-]+))"
                       r"-seed(?P<seed>\d+)$")
 
@@ -221,7 +223,7 @@ def paper_row(name: str) -> dict | None:
         return None
     if warm in ("language", "visual"):
         return TABLE6_ENCODER_ABLATION[(warm == "visual", warm == "language")] if agent == "rcm" else None
-    if warm in VARIANTS_OF_BOTH or warm in PUSHES_FURTHER:  # CMA+NVS with changed pre-training
+    if warm in PRETRAINING_OF_VARIANT:
         warm = "both"
     return TABLE5_TASK_ABLATION[(PAPER_AGENT_KEYS[agent], warm in ("cma", "both"), warm in ("nvs", "both"))]
 
