@@ -104,7 +104,7 @@ def test_rewards_and_metrics_agree_with_the_core(real_world):
         g = real_world.index_of(scan, goal)
         dist = [d[real_world.index_of(scan, vp), g] for vp in env.paths[b]]
         moves = [dist[t] - dist[t + 1] for t in range(len(dist) - 1)]
-        final = 1.0 if dist[-1] <= 3.0 else 0.0
+        final = 1.0 if dist[-1] < 3.0 else 0.0
         want = moves + [final] if env.stopped[b] else moves[:-1] + [moves[-1] + final]
         np.testing.assert_allclose(rewards[b, : env.n_actions[b]], want, atol=1e-12)
         assert (rewards[b, env.n_actions[b]:] == 0).all()

@@ -27,7 +27,7 @@ def test_step_rewards_telescope_and_end_with_the_success_indicator(real_world):
             steps = row[: len(walk) - 1]
             np.testing.assert_allclose(steps, d[path[:-1], g] - d[path[1:], g], atol=1e-12)
             assert steps.sum() == pytest.approx(d[path[0], g] - d[path[-1], g], abs=1e-9)
-            assert row[len(walk) - 1] == (1.0 if d[path[-1], g] <= 3.0 else 0.0)
+            assert row[len(walk) - 1] == (1.0 if d[path[-1], g] < 3.0 else 0.0)
             assert (row[len(walk) :] == 0).all()
 
     check()
@@ -46,7 +46,7 @@ def test_final_indicator_is_inclusive_at_the_threshold(real_world):
     # the default threshold is 3 m
     default = altr_core.step_rewards(real_world, [scan], [[ids[b], ids[a]]], [ids[b]])
     assert default[0, 0] == pytest.approx(-length)
-    assert default[0, 1] == (1.0 if length <= 3.0 else 0.0)
+    assert default[0, 1] == (1.0 if length < 3.0 else 0.0)
 
 
 def test_reward_errors_name_the_trajectory(real_world):

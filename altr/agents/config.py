@@ -142,15 +142,23 @@ class AgentConfig(RunConfig):
     # Validation
     val_splits: tuple[str, ...] = ("val_seen", "val_unseen")
     val_max_instructions: int = 0  # 0 = all
+    # The learning curve: with N > 0, every evaluation during training (step 0, every
+    # `eval_every` steps and the last step) decodes the same N instructions of R2R train and of
+    # each validation split (altr.agents.curve.curve_subset: fixed, whatever the seed or the
+    # agent) and records the encoder diagnostics (altr.agents.diagnostics); the run leaves
+    # curve.csv. 0 = evaluations during training decode the whole validation splits.
+    curve_instructions: int = 0
 
     # Fields added after runs were cached: the run cache keys them only when they differ from
     # their default, so adding one does not retrain every cached run (paper_tables.run_cache).
     KEYED_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("train_data", "warm_recipe", "warm_projections",
                                                       "frozen_encoder_steps", "stop_on_revisit",
-                                                      "train_data_repeats", "warm_view_dropout")
+                                                      "train_data_repeats", "warm_view_dropout",
+                                                      "curve_instructions")
     # Added after runs were released: a released run's config digest must not change.
     DIGEST_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("warm_recipe", "warm_projections", "frozen_encoder_steps",
-                                                       "stop_on_revisit", "train_data_repeats", "warm_view_dropout")
+                                                       "stop_on_revisit", "train_data_repeats", "warm_view_dropout",
+                                                       "curve_instructions")
     # Fields that change how a trained agent decodes, not what it learns: a released run may be
     # decoded again with them changed (python -m altr.agents redecode).
     DECODING: ClassVar[tuple[str, ...]] = ("stop_on_revisit",)
@@ -191,6 +199,8 @@ class AgentConfig(RunConfig):
         if self.warm_view_dropout != "pretraining" and not self.warm_visual():
             raise ValueError(f"AgentConfig: warm_view_dropout={self.warm_view_dropout!r} sets a warm-started visual "
                              f"encoder's dropout; warm_start={self.warm_start!r} warm-starts none")
+        if self.curve_instructions < 0:
+            raise ValueError(f"AgentConfig.curve_instructions must be >= 0, got {self.curve_instructions}")
         if self.frozen_encoder_steps < 0:
             raise ValueError(f"AgentConfig.frozen_encoder_steps must be >= 0, got {self.frozen_encoder_steps}")
         for name in ("batch_size", "steps", "max_steps", "log_every", "checkpoint_every"):

@@ -19,7 +19,7 @@ moves (the step limit; the agent then stands where it is, as if it had stopped).
 
 Rewards are Eq. 14, from `altr_core.step_rewards` over the finished trajectories
 (`rewards()`): one reward per action, r_t = d(s_t, g) - d(s_{t+1}, g) for a move and the
-success indicator 1[d(s_T, g) <= 3 m] for the final STOP. An episode cut by the step limit
+success indicator 1[d(s_T, g) < 3 m] for the final STOP (the official SR's strict test). An episode cut by the step limit
 took no STOP: its last move's reward also receives the terminal success indicator, so the
 return of every episode includes it.
 
@@ -263,7 +263,7 @@ class PanoramicEnv:
 
     def success(self) -> np.ndarray:
         """(B,) bool: the agent stands within `success_distance` of its goal."""
-        return self.final_distances() <= self.success_distance
+        return self.final_distances() < self.success_distance
 
     def rewards(self) -> np.ndarray:
         """(B, longest number of actions) float64 Eq. 14 rewards aligned with the actions each

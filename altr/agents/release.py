@@ -9,7 +9,10 @@ A release directory holds
 - release.json: the config digest (sha256 of the fields that change the result), the weights
   digest, the training revision, step, wall time, the command that trained it, and the final
   validation metrics (SR, SPL, ... and the swapped-instruction control);
-- results_<split>.json: the run's greedy trajectories in the official results format.
+- results_<split>.json: the run's greedy trajectories in the official results format;
+- curve.csv (runs with a learning curve, altr.agents.curve), with release.json's
+  "encoder_diagnostics" at the curve's first and last point and "train_subset" SR / SPL,
+  and "features", the identity of the feature build the run read.
 
 `redecode_release` decodes a release again with a decoding field changed (the weights as
 trained), recording the change and the metrics it replaced in release.json.
@@ -26,6 +29,8 @@ from typing import Any
 import torch
 
 from altr.agents.config import AgentConfig
+from altr.agents.curve import CURVE_NAME
+from altr.agents.curve import PREFIX as CURVE_PREFIX
 from altr.agents.trainer import CHECKPOINT_FORMAT, RESULT_NAME, results_file_name
 from altr.training import read_checkpoint
 from altr.training.checkpoint import state_digest
@@ -59,12 +64,36 @@ def release_run(run_dir: str | Path, out_dir: str | Path, command: str, *, weigh
     record = {"config_digest": config_digest(config), "weights_digest": state_digest(state["model"]),
               "git_revision": result.get("git_revision"), "step": result.get("step"), "wall_s": result.get("wall_s"),
               "command": command, "val_metrics": result.get("val_metrics", {})}
+    if result.get("features"):
+        record["features"] = result["features"]
+    record.update(curve_summary(result.get("evals", [])))
     (out / RELEASE_NAME).write_text(json.dumps(record, indent=1))
+    if (run / CURVE_NAME).is_file():
+        shutil.copyfile(run / CURVE_NAME, out / CURVE_NAME)
     for split in config.get("val_splits", []):
         source = run / results_file_name(split)
         if source.is_file():
             shutil.copyfile(source, out / results_file_name(split))
     return out
+
+
+def curve_summary(evals: list[dict[str, Any]]) -> dict[str, Any]:
+    """release.json's record of the curve: the encoder diagnostics at the first and the last
+    curve point ({"step", "saturation": {...}, "norms": {...}}) and the train-subset SR and SPL
+    at the end; nothing for a run without a curve."""
+    points = [e for e in evals if any(k.startswith(CURVE_PREFIX) for k in e.get("val_metrics", {}))]
+    if not points:
+        return {}
+
+    def diagnostics(entry: dict[str, Any]) -> dict[str, Any]:
+        point = {k[len(CURVE_PREFIX):]: v for k, v in entry["val_metrics"].items() if k.startswith(CURVE_PREFIX)}
+        return {"step": entry["step"],
+                "saturation": {k: v for k, v in point.items() if k.split("/")[0] in ("language", "visual")},
+                "norms": {k[len("norm/"):]: v for k, v in point.items() if k.startswith("norm/")}}
+
+    last = {k[len(CURVE_PREFIX):]: v for k, v in points[-1]["val_metrics"].items() if k.startswith(CURVE_PREFIX)}
+    return {"encoder_diagnostics": {"start": diagnostics(points[0]), "end": diagnostics(points[-1])},
+            "train_subset": {k: last[f"train/{k}"] for k in ("SR", "SPL") if f"train/{k}" in last}}
 
 
 def redecode_release(release_dir: str | Path, data_dir: str | Path, changes: dict[str, Any], command: str) -> dict:

@@ -161,6 +161,12 @@ class AgentTask(EpochBatches, TrainingTask):
         store = data.features(cfg.feature_source, cfg.feature_path or None)
         scans = {i.scan for i in self.train_instr} | {s for split in cfg.val_splits for s in data.scans(split)}
         table = FeatureTable(store, data.world, sorted(scans), cfg.prefetch_mb)
+        self.features = store.identity()
+        trained_on = (warm.meta.get("features") or {}).get("digest") if warm is not None and cfg.warm_visual() else None
+        if trained_on and trained_on != self.features["digest"]:
+            raise ValueError(f"{cfg.pretrained}: the visual encoder was pre-trained on another build of the "
+                             f"{cfg.feature_source!r} features (digest {trained_on[:12]}, this agent reads "
+                             f"{self.features['digest'][:12]}): a warm-started encoder must see what it was trained on")
         self.agent_data = AgentData(data, vocab, table, PanoramicEnv(data.world, table, max_steps=cfg.max_steps))
 
         if saved:
@@ -198,7 +204,18 @@ class AgentTask(EpochBatches, TrainingTask):
         self.step = int(saved["step"]) if saved else 0
         self.order = self._order()
         self.val_instr = {split: self._val(data, split) for split in cfg.val_splits} if self.dist.is_main else {}
+        self.curve_instr = {}
+        if cfg.curve_instructions and self.dist.is_main:
+            from altr.agents.curve import curve_subset
+
+            self.curve_instr = {split: curve_subset(data.instructions(split), cfg.curve_instructions)
+                                for split in ("train", *cfg.val_splits)}
         model.train()
+
+    @property
+    def curve(self) -> bool:
+        """Evaluations are learning-curve points (AgentConfig.curve_instructions)."""
+        return self.cfg.curve_instructions > 0
 
     def _fresh_model(self, data, vocab, table, warm, orientations) -> Navigator:
         cfg = self.cfg
@@ -345,9 +362,18 @@ class AgentTask(EpochBatches, TrainingTask):
         """Every metric of the final evaluation; evaluations during training fill SR, SPL, NE."""
         from altr.eval import METRIC_KEYS
 
-        return [f"{split}/{key}" for split in self.cfg.val_splits for key in (*METRIC_KEYS, *SWAPPED_KEYS)]
+        names = [f"{split}/{key}" for split in self.cfg.val_splits for key in (*METRIC_KEYS, *SWAPPED_KEYS)]
+        if self.curve:
+            from altr.agents.curve import curve_names
+
+            names += curve_names(self.model, ("train", *self.cfg.val_splits))
+        return names
 
     def evaluate(self) -> dict[str, float]:
+        if self.curve:
+            from altr.agents.curve import curve_point
+
+            return curve_point(self.model, self.agent_data, self.curve_instr, self.cfg)
         out = {}
         for split, instr in self.val_instr.items():
             metrics = greedy_metrics(self.model, self.agent_data, instr, self.cfg)
@@ -364,11 +390,15 @@ class AgentTask(EpochBatches, TrainingTask):
         for split, instr in self.val_instr.items():
             metrics, self.final_trajectories[split] = final_split_metrics(self.model, self.agent_data, instr, self.cfg)
             out.update({f"{split}/{k}": v for k, v in metrics.items()})
-        return out, {}
+        return out, {"features": self.features}
 
     def finish(self, state: Mapping[str, Any], out_dir: Path) -> None:
+        from altr.agents.curve import CURVE_NAME, write_curve
+
         summary = {k: state[k] for k in ("config", "git_revision", "seed", "step", "wall_s", "val_metrics", "evals")}
+        summary["features"] = state.get("features")
         (out_dir / RESULT_NAME).write_text(json.dumps(summary, indent=1))
+        write_curve(out_dir / CURVE_NAME, state["evals"])
         for split, trajectories in getattr(self, "final_trajectories", {}).items():
             write_results_file(out_dir / results_file_name(split), trajectories)
 

@@ -152,6 +152,24 @@ def find_word_vector_sources(folder: Path) -> list[Path]:
     return texts + arrays
 
 
+def object_word_source(folder: Path) -> Path:
+    """The word vectors that name objects and rooms in the view features: a GloVe text file
+    if the folder has one (its words come from no R2R split), else the `train_glove.npy` +
+    `train_vocab.txt` pair. Never a pair built over other splits (R2R's `trainval_*` counts
+    val instructions, so a name word would get a vector only because val text contains it)."""
+    folder = Path(folder)
+    sources = find_word_vector_sources(folder)
+    texts = [s for s in sources if s.suffix == ".txt"]
+    if texts:
+        return texts[0]
+    train = folder / "train_glove.npy"
+    if train in sources:
+        return train
+    found = ", ".join(s.name for s in sources) or "nothing"
+    raise FileNotFoundError(f"{folder}: the view features name objects with the training vocabulary's vectors "
+                            f"(glove*.txt, or train_glove.npy + train_vocab.txt); found {found}")
+
+
 def vocab_coverage(source: Path, vocab: Vocab) -> int:
     """How many tokens of `vocab` a `.npy` source holds (used to pick the best-matching pair)."""
     tokens = set(_npy_vocab_path(Path(source)).read_text(encoding="utf-8").splitlines())

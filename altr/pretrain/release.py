@@ -54,7 +54,7 @@ def release_pretraining(run_dir: str | Path, out_dir: str | Path, command: str) 
     record = {"git_revision": result.get("git_revision"), "wall_s": result.get("wall_s"), "command": command,
               "score_kind": result.get("score_kind"), "val_auc": result.get("val_auc"),
               "diagnostics": result.get("diagnostics"), "weights_digest": state_digest(state["model"]),
-              "config": config}
+              "config": config, **({"features": state["features"]} if state.get("features") else {})}
     (out / RELEASE_NAME).write_text(json.dumps(record, indent=1))
     return out
 

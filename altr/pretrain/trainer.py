@@ -178,6 +178,7 @@ class PretrainTask(TrainingTask):
         store = data.features(cfg.feature_source, cfg.feature_path or None)
         scans = {ins.scan for ins in train_instr} | {s for split in cfg.val_splits for s in data.scans(split)}
         table = FeatureTable(store, data.world, sorted(scans), cfg.prefetch_mb)
+        self.features = store.identity()
 
         mcfg = model_config(cfg, len(vocab), table.dim)
         vectors = None if saved else data.word_vectors(vocab, dim=cfg.embed_dim)[0]
@@ -297,14 +298,14 @@ class PretrainTask(TrainingTask):
             for split in self.val_groups:
                 print(format_report(split, diagnostics[split]))
             print(format_training(diagnostics["training"]))
-        return metrics, {"diagnostics": diagnostics}
+        return metrics, {"diagnostics": diagnostics, "features": self.features}
 
     def finish(self, state: Mapping[str, Any], out_dir: Path) -> None:
         cfg = self.cfg
         save_encoders(self.model.language, self.model.visual, list(self.vocab.tokens), out_dir / ENCODERS_DIR,
                       feature_source=cfg.feature_source, git_revision=state["git_revision"], seed=cfg.seed,
                       pretrain_config=cfg.to_dict(), val_auc=state["val_auc"], view_frame=cfg.view_frame,
-                      move_input=cfg.move_input)
+                      move_input=cfg.move_input, features=state.get("features"))
         result = _result(cfg, out_dir, state)
         (out_dir / RESULT_NAME).write_text(json.dumps(result.to_json(), indent=1))
 

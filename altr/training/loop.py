@@ -76,6 +76,9 @@ class TrainingTask:
     #: the module whose weights the loop checks across ranks (set by `build`)
     model: torch.nn.Module
 
+    #: True: `evaluate` is a learning-curve point, taken at step 0 and at the last step too
+    curve: bool = False
+
     def __init__(self, cfg: Any, dist: Distributed):
         self.cfg = cfg  # the run's config (a dataclass of altr.training.config.RunConfig)
         self.dist = dist
@@ -166,6 +169,8 @@ def run_loop(task: TrainingTask, spec: LoopSpec, dist: Distributed, *,
     try:
         totals: dict[str, float] = {}
         n = 0
+        if saved is None and task.curve and spec.eval_every and dist.is_main:
+            evals.append({"step": 0, key: task.evaluate()})
         while step < spec.steps:
             for name, value in task.train_step().items():
                 totals[name] = totals.get(name, 0.0) + value
@@ -178,7 +183,9 @@ def run_loop(task: TrainingTask, spec: LoopSpec, dist: Distributed, *,
                 row.update({k: v for k, v in history[-1].items() if k != "step"})
                 bar.set_postfix(task.progress_postfix(history[-1]))
             bar.update(1)
-            if spec.eval_every and step % spec.eval_every == 0 and step < spec.steps and dist.is_main:
+            at_end = step == spec.steps
+            if (spec.eval_every and dist.is_main and (step % spec.eval_every == 0 or (at_end and task.curve))
+                    and (not at_end or task.curve)):
                 evals.append({"step": step, key: task.evaluate()})
                 row.update({f"{key}/{k}": v for k, v in evals[-1][key].items()})
             if row and scalars is not None and step < spec.steps:  # the last row waits for the final metrics

@@ -148,14 +148,10 @@ def grounded_cache_folder(dd: DataSource, config: GroundedFeatureConfig, vector_
     return features_cache_root() / f"grounded-{key}"
 
 
-def _vector_source(dd: DataSource, vocab: Vocab) -> Path:
-    from altr.data.glove import find_word_vector_sources, vocab_coverage
+def _vector_source(dd: DataSource) -> Path:
+    from altr.data.glove import object_word_source
 
-    sources = find_word_vector_sources(dd.root / "glove")
-    if not sources:
-        raise FileNotFoundError(f"{dd.root / 'glove'}: no word vectors (needed by the 'grounded' source)")
-    texts = [s for s in sources if s.suffix == ".txt"]
-    return texts[0] if texts else max(sources, key=lambda s: (vocab_coverage(s, vocab), -sources.index(s)))
+    return object_word_source(dd.root / "glove")
 
 
 def build_grounded_features(dd: DataSource, config: GroundedFeatureConfig, final: Path, vocab: Vocab,
@@ -214,7 +210,7 @@ def build_grounded_features(dd: DataSource, config: GroundedFeatureConfig, final
 def open_grounded_features(dd: DataSource, progress: bool = False, **options: Any) -> MemmapFeatureStore:
     config = GroundedFeatureConfig(**options)
     vocab = dd.vocab()
-    source = _vector_source(dd, vocab)
+    source = _vector_source(dd)
     final = grounded_cache_folder(dd, config, source)
     if (final / "index.json").is_file():
         return MemmapFeatureStore(final)

@@ -27,7 +27,9 @@ Only the connectivity graphs (poses, `visible`, `included`), the REVERIE annotat
 room labels and the word vectors go in: never an R2R path, instruction or split, so a view's
 feature is the same whatever task reads it. The word space is that of the names themselves
 (the words of every category and room name found in the vector source), projected on its
-top `components` principal axes; it does not depend on the R2R vocabulary either.
+top `components` principal axes. The vector source is a GloVe text file or the R2R *train*
+vocabulary's pair (`altr.data.glove.object_word_source`), never `trainval_*`, whose words
+include those of val instructions: a val-only word must not give a view its vector.
 
 These are ground-truth semantics (annotated objects and room types), comparable to the
 ground-truth-segmentation agents of the "environment bias" study, not to ResNet features.
@@ -184,14 +186,10 @@ def names_word_space(source: Path, names: set[str], config: SightFeatureConfig) 
 
 
 def vector_source(dd: DataSource) -> Path:
-    """The data dir's word vectors: a GloVe text file if there is one, else the largest .npy."""
-    from altr.data.glove import find_word_vector_sources
+    """The data dir's object-name vectors (altr.data.glove.object_word_source)."""
+    from altr.data.glove import object_word_source
 
-    sources = find_word_vector_sources(dd.root / "glove")
-    if not sources:
-        raise FileNotFoundError(f"{dd.root / 'glove'}: no word vectors (needed by the 'sight' source)")
-    texts = [s for s in sources if s.suffix == ".txt"]
-    return texts[0] if texts else max(sources, key=lambda s: (s.stat().st_size, s.name))
+    return object_word_source(dd.root / "glove")
 
 
 def _inputs(dd: DataSource) -> tuple[Path, list[Path]]:

@@ -28,6 +28,7 @@ from altr.paths import cache_dir
 CACHE_FORMAT = "altr-features/1"
 INDEX_NAME = "index.json"
 ARRAY_NAME = "features.npy"
+DIGEST_NAME = "digest.txt"
 
 
 class FeatureStore(ABC):
@@ -56,6 +57,15 @@ class FeatureStore(ABC):
         if not viewpoints:
             return np.zeros((0, N_VIEWS, self.dim), dtype=np.float32)
         return np.stack([self._row(scan, vp) for vp in viewpoints])
+
+    def identity(self) -> dict[str, str]:
+        """What a run records of the features it read: the source's name and a sha256 of every
+        (scan, viewpoint) and its rows, so runs are compared only on the same features."""
+        digest = hashlib.sha256()
+        for scan, viewpoint in sorted(self.keys()):
+            digest.update(f"{scan}/{viewpoint}".encode())
+            digest.update(np.ascontiguousarray(self._row(scan, viewpoint), dtype=np.float32).tobytes())
+        return {"source": type(self).__name__, "digest": digest.hexdigest(), "word_source": ""}
 
 
 class MemmapFeatureStore(FeatureStore):
@@ -91,6 +101,30 @@ class MemmapFeatureStore(FeatureStore):
             )
         self.dim = int(self.array.shape[2])
         self._index: dict[tuple[str, str], int] = {(s, v): i for i, (s, v) in enumerate(keys)}
+
+    def content_digest(self) -> str:
+        """sha256 of the keys and the feature array's bytes: the identity of the feature build a
+        run read (two caches with the same digest are the same features, wherever and however
+        they were built). Computed once and kept beside the cache."""
+        path = self.folder / DIGEST_NAME
+        if path.is_file():
+            return path.read_text(encoding="utf-8").strip()
+        digest = hashlib.sha256(json.dumps(sorted(self._index.items())).encode())
+        for start in range(0, len(self.array), 1024):  # in chunks: the array is memory-mapped
+            digest.update(np.ascontiguousarray(self.array[start : start + 1024]).tobytes())
+        value = digest.hexdigest()
+        tmp = path.with_suffix(".tmp")
+        try:
+            tmp.write_text(value, encoding="utf-8")
+            tmp.replace(path)
+        except OSError:
+            pass  # a read-only cache: the digest is recomputed next time
+        return value
+
+    def identity(self) -> dict[str, str]:
+        """What a run records of the features it read (release.json's "features")."""
+        return {"source": self.source, "digest": self.content_digest(),
+                "word_source": str(self.meta.get("word_source", ""))}
 
     def __repr__(self) -> str:
         return f"MemmapFeatureStore({self.source!r}, {len(self)} viewpoints, dim={self.dim}, {self.folder})"

@@ -1,8 +1,9 @@
 //! Per-step distance rewards of the paper (Eq. 14, after RCM): for the states
 //! `s_0 .. s_T` of a trajectory and goal `g`,
-//! `r_t = d(s_t, g) - d(s_{t+1}, g)` for `t < T` and `r_T = 1[d(s_T, g) <= d_th]`,
-//! with geodesic distances. The paper writes `<=` for the final indicator (the official SR uses
-//! `<`); `d_th` defaults to 3 m. The step rewards before the last telescope to
+//! `r_t = d(s_t, g) - d(s_{t+1}, g)` for `t < T` and `r_T = 1[d(s_T, g) < d_th]`,
+//! with geodesic distances. The paper writes `<=` for the final indicator; the reward uses the
+//! official SR's strict `<`, so an episode is rewarded exactly when it counts as a success;
+//! `d_th` defaults to 3 m. The step rewards before the last telescope to
 //! `d(s_0, g) - d(s_T, g)`.
 //!
 //! ```
@@ -56,7 +57,7 @@ pub fn step_rewards(
         .windows(2)
         .map(|p| graph.distance(p[0], goal) - graph.distance(p[1], goal))
         .collect();
-    rewards.push(if graph.distance(last, goal) <= success_distance {
+    rewards.push(if graph.distance(last, goal) < success_distance {
         1.0
     } else {
         0.0
@@ -136,16 +137,16 @@ mod tests {
             let shaped: f64 = r[..r.len() - 1].iter().sum();
             let want = g.distance(walk[0], goal) - g.distance(*walk.last().unwrap(), goal);
             assert!((shaped - want).abs() < 1e-9, "{shaped} vs {want}");
-            let done = g.distance(*walk.last().unwrap(), goal) <= 3.0;
+            let done = g.distance(*walk.last().unwrap(), goal) < 3.0;
             assert_eq!(*r.last().unwrap(), if done { 1.0 } else { 0.0 });
         }
     }
 
     #[test]
-    fn final_reward_uses_less_or_equal() {
+    fn final_reward_uses_the_official_strict_threshold() {
         let g = grid(3); // v0 -> v1 is 1.5 m
-        assert_eq!(step_rewards(&g, &[0], 1, 1.5).unwrap(), vec![1.0]);
-        assert_eq!(step_rewards(&g, &[0], 1, 1.4).unwrap(), vec![0.0]);
+        assert_eq!(step_rewards(&g, &[0], 1, 1.6).unwrap(), vec![1.0]);
+        assert_eq!(step_rewards(&g, &[0], 1, 1.5).unwrap(), vec![0.0]);
     }
 
     #[test]

@@ -8,7 +8,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 /// Per-step rewards of a batch of trajectories (paper Eq. 14): for states s_0..s_T and goal g,
-/// r_t = d(s_t, g) - d(s_{t+1}, g) for t < T and r_T = 1 if d(s_T, g) <= success_distance
+/// r_t = d(s_t, g) - d(s_{t+1}, g) for t < T and r_T = 1 if d(s_T, g) < success_distance
 /// else 0, with geodesic distances. Returns a float64 array (batch, longest trajectory); row b
 /// holds len(trajectories[b]) rewards followed by zeros. Every trajectory must be a non-empty
 /// walk (repeats allowed); a jump raises ValueError naming the scan and viewpoints.
