@@ -27,6 +27,13 @@ class Entry:
 
 
 ENTRIES: dict[str, Entry] = {
+    "real-plasticity": Entry(
+        "Why the warm start loses: RCM without pre-training, warm-started from CMA+NVS (9 PS negatives of 10) as "
+        "pre-trained, and under three plasticity controls (norm-matched, shrink-and-perturb, relative rates), every "
+        "run with its learning curve (curve.csv) and encoder diagnostics; views whose object names read the train "
+        "vocabulary only. The rows, seeds and comparisons are declared in study.json; `python -m paper_tables.study "
+        "status` lists what is released, VERDICT.md and curves.png come from `python -m paper_tables.study verdict`.",
+        "python -m paper_tables.study train ROW --seed S --runs-dir RUNS"),
     "real-transfer": Entry(
         "The transfer test on the line-of-sight agents: real-scale CMA+NVS and CMA pre-training on the same views, "
         "RCM warm-started from CMA+NVS under the warm-start recipes, over seeds, and the paired verdicts "

@@ -134,3 +134,43 @@ def test_real_views_towards_another_room_name_that_room(real_data_dir):
                 cos = [float(ahead @ r / (np.linalg.norm(ahead) * np.linalg.norm(r) + 1e-9)) for r in (other, here)]
                 hits, total = hits + (cos[0] > cos[1]), total + 1
     assert total > 100 and hits / total > 0.8  # measured: 0.89 over the first 30 scans
+
+
+@pytest.mark.parametrize("source", ["sight", "grounded"])
+def test_object_names_read_the_train_vocabulary_only(source, smoke_data_dir, tmp_path, monkeypatch):
+    """Every word of R2R's val and test text and every row of the trainval vectors changed:
+    the view features stay the same, byte for byte (a name word must not get its vector
+    because val text contains it). Changing the train vectors does change them."""
+    from altr.data import DataDir
+
+    def build(world, name):
+        monkeypatch.setenv("ALTR_CACHE", str(tmp_path / f"cache-{name}"))
+        store = DataDir(world).features(source)
+        return {key: store.get(*key) for key in store.keys()}
+
+    changed = tmp_path / "val-changed"
+    shutil.copytree(smoke_data_dir, changed)
+    for split in (changed / "R2R").glob("R2R_*.json"):
+        if "train" not in split.name:
+            items = json.loads(split.read_text())
+            for item in items:
+                item["instructions"] = ["walk past the barbecue and the mantle by the outlet"] * len(item["instructions"])
+            split.write_text(json.dumps(items))
+    rng = np.random.default_rng(0)
+    vocab_path = changed / "glove" / "trainval_vocab.txt"
+    vocab_path.write_text(vocab_path.read_text() + "barbecue\nmantle\noutlet\n")
+    rows = len(vocab_path.read_text().splitlines())
+    np.save(changed / "glove" / "trainval_glove.npy", rng.normal(size=(rows, 300)).astype(np.float32))
+    (changed / "R2R" / "trainval_vocab.txt").write_text(vocab_path.read_text())
+
+    original, val_changed = build(smoke_data_dir, "original"), build(changed, "val-changed")
+    assert original.keys() == val_changed.keys()
+    for key, rows_of_views in original.items():
+        np.testing.assert_array_equal(rows_of_views, val_changed[key])
+
+    train_changed = tmp_path / "train-changed"
+    shutil.copytree(smoke_data_dir, train_changed)
+    train = np.load(train_changed / "glove" / "train_glove.npy")
+    np.save(train_changed / "glove" / "train_glove.npy", rng.normal(size=train.shape).astype(np.float32))
+    moved = build(train_changed, "train-changed")
+    assert any(not np.array_equal(original[key], moved[key]) for key in original)

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from paper_tables import transfer_verdict
 
 
@@ -112,3 +114,22 @@ def test_a_row_with_the_agents_view_dropout_meets_the_same_row_with_pretrainings
         "on R2R train + the speaker's augmented pairs (Table 4), views dropped at the cold agent's rate "
         "(0.1, not pre-training's 0.3)")
     assert transfer_verdict.paper_row("rcm-both-frozen-agent-dropout") is None
+
+
+def test_the_readme_rows_are_written_from_the_verdicts(tmp_path):
+    """The README's transfer rows come from verdict.json: change a comparison's interval there
+    and the row changes; a README without the markers is refused."""
+    from paper_tables import readme_verdict
+
+    verdict = json.loads((transfer_verdict.TRANSFER_DIR / "verdict.json").read_text())
+    rows = readme_verdict.table(verdict)
+    altr = next(line for line in rows.splitlines() if line.startswith("| **ALTR"))
+    same_lr = readme_verdict._find(verdict, "rcm-both-same-lr", "rcm-none")
+    spl = same_lr["SPL_difference"]
+    assert f"every parameter at the cold rate {spl['mean']:+.1f} [{spl['low']:+.1f}, {spl['high']:+.1f}]" in altr
+    same_lr["SPL_difference"] = {**spl, "mean": 12.5, "low": 11.0, "high": 14.0}
+    assert "every parameter at the cold rate +12.5 [+11.0, +14.0]" in readme_verdict.table(verdict)
+    readme = tmp_path / "README.md"
+    readme.write_text("# no markers\n")
+    with pytest.raises(ValueError, match="verdict table"):
+        readme_verdict.readme_with_verdicts(transfer_verdict.TRANSFER_DIR / "verdict.json", readme)

@@ -54,7 +54,11 @@ Choices the paper leaves open (Sec. 5.2 / 6.1), stated once here:
   - "freeze-then-tune": the encoders frozen for the first third of the run, then at `lr` / 10
     (PRESS and PREVALENT freeze their pre-trained encoders first);
   - "with-projections": "split-lr", and the navigator's text-attention query starts from
-    the pre-trained CMA projections (`warm_projections`, see altr.agents.warm_start).
+    the pre-trained CMA projections (`warm_projections`, see altr.agents.warm_start);
+  - the plasticity controls, each "same-lr" with one change (altr.agents.plasticity):
+    "shrink-perturb" (`warm_init`: shrink_lambda * pre-trained + perturb_sigma * fresh init),
+    "norm-matched" (each warm tensor rescaled to its fresh init's norm) and "relative-lr"
+    (`relative_lr`: each warm tensor's rate scaled by its norm over its fresh init's).
   `frozen_encoder_steps` also serves the frozen-encoder probe: the encoders (pre-trained or
   randomly initialised) stay frozen for the whole run and only the navigator's layers learn.
 - When an encoder is warm-started its sizes (and, for the visual encoder, its feature
@@ -73,6 +77,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
+from altr.agents.plasticity import WARM_INITS
 from altr.training.config import RunConfig
 
 AGENTS = ("sf", "rcm")
@@ -80,7 +85,8 @@ WARM_STARTS = ("none", "language", "visual", "both")
 OPTIMIZERS = ("sgd", "adam")
 MOVE_INPUTS = ("previous", "next", "none")
 RCM_RULES = ("interleaved", "mixed", "imitation")
-WARM_RECIPES = ("split-lr", "paper", "same-lr", "freeze-then-tune", "with-projections")
+WARM_RECIPES = ("split-lr", "paper", "same-lr", "freeze-then-tune", "with-projections", "shrink-perturb",
+                "norm-matched", "relative-lr")
 TEXT_INPUTS = ("instruction", "none")
 WARM_VIEW_DROPOUTS = ("pretraining", "agent")
 
@@ -97,6 +103,14 @@ class AgentConfig(RunConfig):
     # pre-trained with (its encoders.json: 0.3 on the real data), "agent" uses `view_dropout`, the
     # cold agent's rate (0.1), so that warm and cold agents regularise their views alike.
     warm_view_dropout: str = "pretraining"
+    # What the warm tensors start from (altr.agents.plasticity): "as-pretrained", or
+    # "shrink-perturb" (shrink_lambda * pre-trained + perturb_sigma * fresh init) or
+    # "norm-matched" (each tensor at its fresh init's norm); relative_lr gives each warm tensor
+    # the rate lr_pretrained * ||pre-trained|| / ||fresh init||.
+    warm_init: str = "as-pretrained"
+    shrink_lambda: float = 0.4
+    perturb_sigma: float = 0.1
+    relative_lr: bool = False
     # Inputs
     text_input: str = "instruction"  # "none": the text-free control (every instruction empty)
     # What the agent trains on, in order: split names of the data dir ("train") and/or R2R-format
@@ -154,11 +168,13 @@ class AgentConfig(RunConfig):
     KEYED_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("train_data", "warm_recipe", "warm_projections",
                                                       "frozen_encoder_steps", "stop_on_revisit",
                                                       "train_data_repeats", "warm_view_dropout",
-                                                      "curve_instructions")
+                                                      "curve_instructions", "warm_init", "shrink_lambda",
+                                                      "perturb_sigma", "relative_lr")
     # Added after runs were released: a released run's config digest must not change.
     DIGEST_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("warm_recipe", "warm_projections", "frozen_encoder_steps",
                                                        "stop_on_revisit", "train_data_repeats", "warm_view_dropout",
-                                                       "curve_instructions")
+                                                       "curve_instructions", "warm_init", "shrink_lambda",
+                                                       "perturb_sigma", "relative_lr")
     # Fields that change how a trained agent decodes, not what it learns: a released run may be
     # decoded again with them changed (python -m altr.agents redecode).
     DECODING: ClassVar[tuple[str, ...]] = ("stop_on_revisit",)
@@ -199,6 +215,13 @@ class AgentConfig(RunConfig):
         if self.warm_view_dropout != "pretraining" and not self.warm_visual():
             raise ValueError(f"AgentConfig: warm_view_dropout={self.warm_view_dropout!r} sets a warm-started visual "
                              f"encoder's dropout; warm_start={self.warm_start!r} warm-starts none")
+        if self.warm_init not in WARM_INITS:
+            raise ValueError(f"AgentConfig.warm_init must be one of {WARM_INITS}, got {self.warm_init!r}")
+        if (self.warm_init != "as-pretrained" or self.relative_lr) and self.warm_start == "none":
+            raise ValueError("AgentConfig: warm_init and relative_lr act on warm-started encoders; "
+                             "warm_start='none' has none")
+        if self.warm_init == "shrink-perturb" and not (self.shrink_lambda >= 0 and self.perturb_sigma >= 0):
+            raise ValueError("AgentConfig: shrink_lambda and perturb_sigma must be >= 0")
         if self.curve_instructions < 0:
             raise ValueError(f"AgentConfig.curve_instructions must be >= 0, got {self.curve_instructions}")
         if self.frozen_encoder_steps < 0:
@@ -236,11 +259,16 @@ def recipe_fields(recipe: str, lr: float, steps: int) -> dict[str, Any]:
     length (module docstring)."""
     if recipe not in WARM_RECIPES:
         raise ValueError(f"AgentConfig.warm_recipe must be one of {WARM_RECIPES}, got {recipe!r}")
-    return {"split-lr": dict(lr_pretrained=lr / 10),
+    recipes: dict[str, dict[str, Any]] = {
+            "split-lr": dict(lr_pretrained=lr / 10),
             "paper": dict(lr=lr / 10, lr_pretrained=lr / 10),
             "same-lr": dict(lr_pretrained=lr),
             "freeze-then-tune": dict(lr_pretrained=lr / 10, frozen_encoder_steps=steps // 3),
-            "with-projections": dict(lr_pretrained=lr / 10, warm_projections=True)}[recipe]
+            "with-projections": dict(lr_pretrained=lr / 10, warm_projections=True),
+            "shrink-perturb": dict(lr_pretrained=lr, warm_init="shrink-perturb"),
+            "norm-matched": dict(lr_pretrained=lr, warm_init="norm-matched"),
+            "relative-lr": dict(lr_pretrained=lr, relative_lr=True)}
+    return recipes[recipe]
 
 
 _SMALL = dict(embed_dim=300, text_hidden=64, text_layers=1, text_out=64, visual_hidden=64, visual_layers=1,
@@ -264,16 +292,17 @@ PRESETS: dict[str, dict[str, Any]] = {
     # The real data on one CPU core per run: the sizes of pre-training's "real" preset (so its
     # encoders warm-start), line-of-sight features (one global scale), view dropout 0.1, 3,000
     # steps of 32 episodes (about 7 epochs of the 14k train instructions), lr halved every
-    # 1,000 steps. lr 1e-3 / 1e-4 rather than the paper's 1e-4 / 1e-5 (same 10x ratio): at 1e-4
-    # an 800-step pilot stayed at the random agent's val-unseen SR (15-16%), at 1e-3 it rose to
-    # 23% within 450 steps. RCM learns by the "mixed" rule after 500 behaviour-cloning batches,
+    # 1,000 steps. lr 1e-3 / 1e-4 rather than the paper's 1e-4 / 1e-5 (same 10x ratio), chosen
+    # on val seen at seed 0: the cold RCM ends at SR / SPL 48.6 / 46.4 at 1e-3 against 33.5 / 32.2
+    # at 1e-4 (real-agents-line-of-sight/rcm-seed0, real-transfer/rcm-none-lr1e-4-seed0). RCM learns by the "mixed" rule after 500 behaviour-cloning batches,
     # SF by student forcing with a teacher-forced pass in every batch after 500 teacher-forced
-    # batches. Chosen on val seen at seed 0 (docs/results/real-agents-line-of-sight/): RCM val
+    # batches. Every 250 steps (and at step 0) a learning-curve point on 500 fixed instructions
+    # of each split (curve_instructions). Chosen on val seen at seed 0 (docs/results/real-agents-line-of-sight/): RCM val
     # seen SR 48.6 with the decay against 45.9 without it and 45.8 for imitation alone; 22 min
     # a run with the other core busy.
     "real": dict(_SMALL, text_hidden=64, text_layers=2, text_out=128, visual_hidden=128, visual_layers=2,
                  attn_dim=64, proj_dim=64, batch_size=32, steps=3000, checkpoint_every=500, log_every=50,
-                 eval_every=1000, feature_source="sight", feature_norm="global", view_dropout=0.1,
+                 eval_every=250, curve_instructions=500, feature_source="sight", feature_norm="global", view_dropout=0.1,
                  bc_warmup_steps=500, rcm_rule="mixed", lr=1e-3, lr_pretrained=1e-4, lr_decay_every=1000),
     # The same recipe for 1,000 steps (about 2 epochs), so that every table of the paper fits
     # one `altr.reproduce --data-dir real --jobs 2` (scale real_quick) on this 2-core machine.

@@ -86,7 +86,7 @@ def write_curve(path: Path, evals: Sequence[Mapping[str, Any]]) -> Path | None:
         writer = csv.DictWriter(handle, fieldnames=columns)
         writer.writeheader()
         for row in rows:
-            writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+            writer.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()})  # round-trips
     return Path(path)
 
 

@@ -183,6 +183,10 @@ class AgentTask(EpochBatches, TrainingTask):
         new = [p for p in model.parameters() if id(p) not in pretrained_params]
         old = [p for p in model.parameters() if id(p) in pretrained_params]
         groups = [{"params": new, "lr": cfg.lr}] + ([{"params": old, "lr": cfg.lr_pretrained}] if old else [])
+        if cfg.relative_lr:  # one group per warm tensor; a resumed run's rates come from its optimizer state
+            factors = getattr(self, "rate_factors", {})
+            groups = [groups[0]] + [{"params": [p], "lr": cfg.lr_pretrained * factors.get(name, 1.0)}
+                                    for name, p in model.named_parameters() if id(p) in pretrained_params]
         if cfg.optimizer == "sgd":
             optimizer: torch.optim.Optimizer = torch.optim.SGD(groups, lr=cfg.lr, momentum=cfg.momentum)
         else:
@@ -243,9 +247,29 @@ class AgentTask(EpochBatches, TrainingTask):
                 model.visual.load_state_dict(warm.visual.state_dict(), strict=True)
             if cfg.warm_projections:
                 load_projections(model, cfg.pretrained)
+            if cfg.warm_init != "as-pretrained" or cfg.relative_lr:
+                self._keep_plasticity(model, data, vocab, orientations)
         if not cfg.warm_visual():
             normalise_visual_features(model.visual, table, data.world, self.train_instr, cfg.feature_norm)
         return model
+
+    def _keep_plasticity(self, model: Navigator, data, vocab, orientations) -> None:
+        """The plasticity controls (altr.agents.plasticity), measured against the navigator a
+        cold agent of this seed would start from, with the warm encoders' sizes."""
+        from altr.agents.plasticity import apply_warm_init, relative_rates
+
+        cfg = self.cfg
+        try:
+            glove = data.word_vectors(vocab, dim=model.cfg.language.embed_dim)[0]
+        except FileNotFoundError:
+            glove = None  # as the cold agent: random embeddings (seeded)
+        fresh = navigator_with(cfg, model.cfg.language, model.cfg.visual, orientations, glove)
+        parts = dict(language=cfg.warm_language(), visual=cfg.warm_visual())
+        if cfg.warm_init != "as-pretrained":
+            apply_warm_init(model, fresh, cfg.warm_init, shrink_lambda=cfg.shrink_lambda,
+                            perturb_sigma=cfg.perturb_sigma, **parts)
+        if cfg.relative_lr:
+            self.rate_factors = relative_rates(model, fresh, **parts)
 
     def _val(self, data, split: str) -> list:
         instr = data.instructions(split)

@@ -9,8 +9,14 @@ averaged over its seeds, so the comparison pairs episodes, not runs:
 A claim "A beats B" holds when the interval lies above zero, fails when it lies below zero
 (B is better), and is inconclusive when it contains zero.
 
-The interval counts the episodes' variation only; with few seeds the spread over training
-seeds is reported beside it (per-seed differences), not folded into it.
+- `hierarchical_difference`: the same interval with the training seeds resampled too: each
+  resample draws A's seeds and B's seeds with replacement, then the episodes (one draw shared
+  by A and B, so episodes stay paired), and takes the difference of the seed-averaged means.
+  This is the interval a verdict reads: with three seeds a row's spread over seeds (sd 0.6-1.5
+  SPL here) is as large as its spread over episodes;
+- `probability_of_improvement`: P(A > B) over seed pairs (Agarwal et al., "Deep RL at the
+  Edge of the Statistical Precipice", NeurIPS 2021): the share of (seed of A, seed of B)
+  pairs whose score A beats, ties counting half.
 """
 
 from __future__ import annotations
@@ -82,11 +88,47 @@ def bootstrap_difference(values_a: np.ndarray, values_b: np.ndarray, *, resample
     return Interval(float(diff.mean()), float(low), float(high), level, resamples)
 
 
+def hierarchical_difference(rows_a: np.ndarray, rows_b: np.ndarray, *, resamples: int = 10_000,
+                            level: float = 0.95, seed: int = 0) -> Interval:
+    """Percentile interval of mean(A) - mean(B) for (seeds, episodes) arrays of per-episode
+    values over the same episodes, resampling seeds within each row, then episodes (module
+    docstring). With one seed per row it is the episode bootstrap."""
+    a, b = np.atleast_2d(np.asarray(rows_a, dtype=np.float64)), np.atleast_2d(np.asarray(rows_b, dtype=np.float64))
+    if a.ndim != 2 or b.ndim != 2 or a.shape[1] != b.shape[1] or a.shape[1] == 0 or not len(a) or not len(b):
+        raise ValueError(f"hierarchical_difference: two (seeds, episodes) arrays over the same episodes, "
+                         f"got {a.shape} and {b.shape}")
+    n = a.shape[1]
+    rng = np.random.Generator(np.random.PCG64(seed))
+    means = np.empty(resamples)
+    for start in range(0, resamples, 500):
+        stop = min(resamples, start + 500)
+        k = stop - start
+        # Seed weights: how often each seed is drawn, over the row's seed count.
+        weights_a = np.stack([np.bincount(rng.integers(0, len(a), len(a)), minlength=len(a)) for _ in range(k)]) / len(a)
+        weights_b = np.stack([np.bincount(rng.integers(0, len(b), len(b)), minlength=len(b)) for _ in range(k)]) / len(b)
+        diff = weights_a @ a - weights_b @ b  # (k, episodes): each resample's seed-averaged difference
+        episodes = rng.integers(0, n, size=(k, n))
+        means[start:stop] = np.take_along_axis(diff, episodes, axis=1).mean(axis=1)
+    tail = (1.0 - level) / 2.0
+    low, high = np.quantile(means, [tail, 1.0 - tail])
+    return Interval(float(a.mean() - b.mean()), float(low), float(high), level, resamples)
+
+
+def probability_of_improvement(scores_a: Sequence[float], scores_b: Sequence[float]) -> float:
+    """P(A > B): the share of seed pairs (i, j) with a_i > b_j, ties counting half."""
+    a, b = np.asarray(scores_a, dtype=np.float64), np.asarray(scores_b, dtype=np.float64)
+    if a.ndim != 1 or b.ndim != 1 or not len(a) or not len(b):
+        raise ValueError("probability_of_improvement: one score per seed for each row")
+    return float(((a[:, None] > b[None, :]) + 0.5 * (a[:, None] == b[None, :])).mean())
+
+
 def compare_rows(row_a: Sequence[Mapping[str, np.ndarray]], row_b: Sequence[Mapping[str, np.ndarray]],
                  *, percent: bool = True, seed: int = 0) -> dict:
     """A against B, each a list of per-seed episode scores (altr.eval.episode_scores, episodes
-    in one order): per-seed SR and SPL, their mean and sd, McNemar per seed pair, and bootstrap
-    intervals of the seed-averaged per-episode SR and SPL differences."""
+    in one order): per-seed SR and SPL, their mean and sd, McNemar per seed pair, and for SR
+    and SPL the hierarchical interval of the difference ("<key>_difference", the one verdicts
+    read), the episode-only interval ("<key>_episodes_only") and P(A > B) over seed pairs
+    ("<key>_P_improvement")."""
     if not row_a or not row_b:
         raise ValueError("compare_rows: each row needs at least one seed")
     lengths = {len(s["success"]) for s in (*row_a, *row_b)}
@@ -107,5 +149,9 @@ def compare_rows(row_a: Sequence[Mapping[str, np.ndarray]], row_b: Sequence[Mapp
         mean_a = np.mean([np.asarray(s[field], dtype=np.float64) for s in row_a], axis=0)
         mean_b = np.mean([np.asarray(s[field], dtype=np.float64) for s in row_b], axis=0)
         interval = bootstrap_difference(scale * mean_a, scale * mean_b, seed=seed)
-        out[f"{key}_difference"] = interval.to_dict()
+        out[f"{key}_episodes_only"] = interval.to_dict()
+        seeds_a = np.stack([np.asarray(s[field], dtype=np.float64) for s in row_a])
+        seeds_b = np.stack([np.asarray(s[field], dtype=np.float64) for s in row_b])
+        out[f"{key}_difference"] = hierarchical_difference(scale * seeds_a, scale * seeds_b, seed=seed).to_dict()
+        out[f"{key}_P_improvement"] = probability_of_improvement(out["a"][key], out["b"][key])
     return out

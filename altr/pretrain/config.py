@@ -24,7 +24,7 @@ untrained CMA head would only measure its random initialisation.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 from altr.data.orientation import MOVE_INPUTS, VIEW_FRAMES
 from altr.models.two_tower import NVS_TARGETS
@@ -74,7 +74,8 @@ class PretrainConfig(RunConfig):
     cosine: bool = False  # CMA on L2-normalised projections x learned temperature (not the paper)
     temperature: float = 5.0
     # Optimisation
-    optimizer: str = "sgd"  # "sgd" (momentum SGD, the paper) or "adam"
+    optimizer: str = "sgd"  # "sgd" (momentum SGD, the paper), "adam", or "adamw" (decoupled weight decay)
+    weight_decay: float = 0.0  # AdamW's decoupled decay: keeps the encoders near a fresh init's scale
     batch_instructions: int = 32
     steps: int = 1_500_000
     lr: float = 1e-2
@@ -89,6 +90,11 @@ class PretrainConfig(RunConfig):
     val_seed: int = 0
     val_max_instructions: int = 0  # 0 = all; else the first N instructions of each split
     mine_threads: int = 1  # threads of the Rust negative mining
+
+    # Added after runs were cached and released: keyed and digested only when set, so earlier
+    # runs keep their cache keys and digests.
+    KEYED_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("weight_decay",)
+    DIGEST_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("weight_decay",)
 
     def __post_init__(self) -> None:
         if isinstance(self.feature_norm, bool):  # configs written before the three modes
@@ -109,8 +115,11 @@ class PretrainConfig(RunConfig):
             bad(f"tasks must be a non-empty subset of {TASKS}, got {self.tasks}")
         if not self.negatives or set(self.negatives) - set(NEGATIVE_KINDS) or len(set(self.negatives)) != len(self.negatives):
             bad(f"negatives must be a non-empty subset of {NEGATIVE_KINDS}, got {self.negatives}")
-        if self.optimizer not in ("sgd", "adam"):
-            bad(f"optimizer must be 'sgd' or 'adam', got {self.optimizer!r}")
+        if self.optimizer not in ("sgd", "adam", "adamw"):
+            bad(f"optimizer must be 'sgd', 'adam' or 'adamw', got {self.optimizer!r}")
+        if self.weight_decay < 0 or (self.weight_decay and self.optimizer != "adamw"):
+            bad(f"weight_decay is AdamW's decoupled decay (optimizer='adamw', decay >= 0), got {self.weight_decay} "
+                f"with {self.optimizer!r}")
         if not self.temperature > 0:
             bad(f"temperature must be > 0, got {self.temperature}")
         for name, allowed in (("feature_norm", FEATURE_NORMS), ("view_frame", VIEW_FRAMES),

@@ -189,10 +189,13 @@ class PretrainTask(TrainingTask):
         self.geometry = PathGeometry(data.world, cfg.view_frame, cfg.move_input)
         model.to(device)
         params = [p for p in model.parameters() if p.requires_grad]
+        optimizer: torch.optim.Optimizer
         if cfg.optimizer == "sgd":
-            optimizer: torch.optim.Optimizer = torch.optim.SGD(params, lr=cfg.lr, momentum=cfg.momentum)
-        else:
+            optimizer = torch.optim.SGD(params, lr=cfg.lr, momentum=cfg.momentum)
+        elif cfg.optimizer == "adam":
             optimizer = torch.optim.Adam(params, lr=cfg.lr)
+        else:
+            optimizer = torch.optim.AdamW(params, lr=cfg.lr, weight_decay=cfg.weight_decay)
         scheduler = torch.optim.lr_scheduler.StepLR(optimizer, step_size=cfg.decay_every(), gamma=cfg.lr_decay)
         self.epoch, self.next_batch = 0, 0
         if saved:

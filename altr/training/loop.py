@@ -76,9 +76,6 @@ class TrainingTask:
     #: the module whose weights the loop checks across ranks (set by `build`)
     model: torch.nn.Module
 
-    #: True: `evaluate` is a learning-curve point, taken at step 0 and at the last step too
-    curve: bool = False
-
     def __init__(self, cfg: Any, dist: Distributed):
         self.cfg = cfg  # the run's config (a dataclass of altr.training.config.RunConfig)
         self.dist = dist
@@ -98,6 +95,11 @@ class TrainingTask:
     def evaluate(self) -> dict[str, float]:
         """Validation metrics (called on the main rank only)."""
         raise NotImplementedError
+
+    @property
+    def curve(self) -> bool:
+        """True: `evaluate` is a learning-curve point, taken at step 0 and at the last step too."""
+        return False
 
     def scalar_names(self) -> list[str]:
         """The names `log_entry` returns, fixed for the run (the scalars CSV columns)."""

@@ -1,0 +1,199 @@
+"""A study as data: one manifest (`study.json` in the study's folder) declares every row once
+(its name, what it is, the command-line arguments that define it, its seeds, the
+pre-training run it warm-starts from) and every comparison (row A against row B, the claim,
+the paper's row where there is one). Runs are released into the same folder as
+`<row>-seed<k>/`; nothing about a row is read from its directory name.
+
+    python -m paper_tables.study status  [--study DIR]                 # released and missing seeds
+    python -m paper_tables.study train ROW --seed S [--runs-dir D]     # train one seed, release it
+    python -m paper_tables.study verdict [--study DIR] [--check]      # VERDICT.md, verdict.json, curves.png
+
+`train` runs the row's command (the manifest's `agent_args` or `pretrain_args`, then the
+row's own), with `--data-dir` the manifest's data and `--out` a run directory under
+`--runs-dir`, resuming there if a run was cut short, then releases it; weights are kept for
+the first planned seed of a row only (the repository's weight budget, docs/results/README.md).
+A warm row names its pre-training row; its seeds warm-start from that row's first seed.
+
+`verdict` pairs rows only when their releases read the same feature build (release.json's
+"features" digest): a comparison across builds is an error, not a number.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import subprocess
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from altr.paths import REPO_ROOT
+
+DEFAULT_STUDY = REPO_ROOT / "docs" / "results" / "real-plasticity"
+MANIFEST_NAME = "study.json"
+
+
+@dataclass(frozen=True)
+class Row:
+    name: str
+    label: str
+    kind: str  # "agent" or "pretrain"
+    args: tuple[str, ...]
+    seeds: tuple[int, ...]
+    pretrained: str = ""  # the pre-training row a warm agent row starts from
+
+    def release_name(self, seed: int) -> str:
+        return f"{self.name}-seed{seed}"
+
+
+@dataclass(frozen=True)
+class Comparison:
+    a: str
+    b: str
+    claim: str
+    paper: str = ""
+    curves: bool = False  # also compare the learning curves (crossover, mean over the run)
+
+
+@dataclass
+class Study:
+    folder: Path
+    title: str
+    data: str
+    agent_args: tuple[str, ...]
+    pretrain_args: tuple[str, ...]
+    rows: dict[str, Row]
+    comparisons: list[Comparison]
+    notes: list[str] = field(default_factory=list)
+
+    def released(self, row: Row) -> list[tuple[int, Path]]:
+        """(seed, release directory) of each released seed of `row`, in seed order."""
+        return [(s, self.folder / row.release_name(s)) for s in row.seeds
+                if (self.folder / row.release_name(s) / "release.json").is_file()]
+
+    def command(self, row: Row, seed: int, out: Path) -> list[str]:
+        """The command that trains seed `seed` of `row` into `out`."""
+        if row.kind == "pretrain":
+            base = [sys.executable, "-m", "altr.pretrain", *self.pretrain_args, *row.args]
+        else:
+            base = [sys.executable, "-m", "altr.agents", "train", *self.agent_args, *row.args]
+        base += ["--data-dir", self.data, "--seed", str(seed), "--out", str(out)]
+        if row.pretrained:
+            source = self.rows[row.pretrained]
+            base += ["--pretrained", str(self.folder / source.release_name(source.seeds[0]))]
+        return base
+
+
+def _strings(value: Any, where: str) -> tuple[str, ...]:
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise ValueError(f"{where}: expected a list of strings, got {value!r}")
+    return tuple(value)
+
+
+def load_study(folder: Path = DEFAULT_STUDY) -> Study:
+    """The study of `folder`/study.json, checked: every comparison and pre-training reference
+    names a row, every row has seeds."""
+    path = Path(folder) / MANIFEST_NAME
+    try:
+        raw = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: no study manifest") from None
+    except json.JSONDecodeError as err:
+        raise ValueError(f"{path}: malformed JSON ({err.msg}, line {err.lineno})") from None
+    rows: dict[str, Row] = {}
+    for name, spec in raw.get("rows", {}).items():
+        where = f"{path}: row {name!r}"
+        kind = spec.get("kind", "agent")
+        if kind not in ("agent", "pretrain"):
+            raise ValueError(f"{where}: kind must be 'agent' or 'pretrain', got {kind!r}")
+        seeds = spec.get("seeds")
+        if not isinstance(seeds, list) or not seeds or not all(isinstance(s, int) for s in seeds):
+            raise ValueError(f"{where}: seeds must be a non-empty list of integers")
+        rows[name] = Row(name, str(spec.get("label", name)), kind, _strings(spec.get("args", []), where),
+                         tuple(seeds), str(spec.get("pretrained", "")))
+    for row in rows.values():
+        if row.pretrained and (row.pretrained not in rows or rows[row.pretrained].kind != "pretrain"):
+            raise ValueError(f"{path}: row {row.name!r} warm-starts from {row.pretrained!r}, not a pre-training row")
+    comparisons = []
+    for k, spec in enumerate(raw.get("comparisons", [])):
+        for side in ("a", "b"):
+            if spec.get(side) not in rows:
+                raise ValueError(f"{path}: comparison {k} names {spec.get(side)!r}, which is not a row")
+        comparisons.append(Comparison(spec["a"], spec["b"], str(spec.get("claim", f"{spec['a']} beats {spec['b']}")),
+                                      str(spec.get("paper", "")), bool(spec.get("curves", False))))
+    return Study(Path(folder), str(raw.get("title", Path(folder).name)), str(raw.get("data", "real")),
+                 _strings(raw.get("agent_args", []), f"{path}: agent_args"),
+                 _strings(raw.get("pretrain_args", []), f"{path}: pretrain_args"), rows, comparisons,
+                 [str(n) for n in raw.get("notes", [])])
+
+
+def status_lines(study: Study) -> list[str]:
+    lines = [f"{study.title} ({study.folder})", ""]
+    width = max(len(n) for n in study.rows) if study.rows else 0
+    for row in study.rows.values():
+        done = [s for s, _ in study.released(row)]
+        missing = [s for s in row.seeds if s not in done]
+        lines.append(f"{row.name:<{width}}  {row.kind:<8} released {done or '-'}  missing {missing or '-'}")
+    return lines
+
+
+def train_row(study: Study, name: str, seed: int, runs_dir: Path) -> Path:
+    """Train seed `seed` of row `name` (resuming a run cut short) and release it."""
+    if name not in study.rows:
+        raise KeyError(f"{study.folder / MANIFEST_NAME}: no row {name!r} (rows: {', '.join(study.rows)})")
+    row = study.rows[name]
+    if seed not in row.seeds:
+        raise ValueError(f"row {name!r} plans seeds {list(row.seeds)}, not {seed}: add it to the manifest first")
+    if row.pretrained:
+        source = study.rows[row.pretrained]
+        if not study.released(source) or study.released(source)[0][0] != source.seeds[0]:
+            raise FileNotFoundError(f"row {name!r} warm-starts from {source.release_name(source.seeds[0])}, "
+                                    "which is not released yet")
+    run = Path(runs_dir) / row.release_name(seed)
+    command = study.command(row, seed, run)
+    subprocess.run(command, check=True)
+    recorded = " ".join(["python", *(shlex.quote(c) for c in command[1:])]).replace(str(run), "RUN")
+    recorded = recorded.replace(str(REPO_ROOT) + "/", "")
+    out = study.folder / row.release_name(seed)
+    if row.kind == "pretrain":
+        release = [sys.executable, "-m", "altr.pretrain.release", str(run), "--out", str(out), "--trained-by", recorded]
+    else:
+        release = [sys.executable, "-m", "altr.agents", "release", str(run), "--out", str(out), "--trained-by", recorded]
+        if seed != row.seeds[0]:
+            release.append("--no-weights")
+    subprocess.run(release, check=True)
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m paper_tables.study", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--study", type=Path, default=DEFAULT_STUDY, help="the study folder (its study.json)")
+    sub = parser.add_subparsers(dest="action", required=True)
+    sub.add_parser("status", help="the released and the missing seeds of every row")
+    train = sub.add_parser("train", help="train one seed of a row and release it")
+    train.add_argument("row")
+    train.add_argument("--seed", type=int, required=True)
+    train.add_argument("--runs-dir", type=Path, default=Path("runs"), help="where run directories live (default runs/)")
+    verdict = sub.add_parser("verdict", help="write VERDICT.md, verdict.json and curves.png")
+    verdict.add_argument("--check", action="store_true", help="exit 1 when the committed files differ, write nothing")
+    args = parser.parse_args(argv)
+    try:
+        study = load_study(args.study)
+        if args.action == "status":
+            print("\n".join(status_lines(study)))
+        elif args.action == "train":
+            print(f"released {train_row(study, args.row, args.seed, args.runs_dir)}")
+        else:
+            from paper_tables.study_verdict import write_verdict
+
+            return write_verdict(study, check=args.check)
+    except (FileNotFoundError, KeyError, ValueError, subprocess.CalledProcessError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
