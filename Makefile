@@ -44,7 +44,7 @@ test-python:
 
 lint:
 	$(ALTR_VENV)/bin/ruff check altr tests paper_tables
-	$(PY) -m mypy altr
+	$(PY) -m mypy altr paper_tables
 
 bench: setup
 	$(PY) -m altr.bench core

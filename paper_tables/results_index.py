@@ -88,7 +88,7 @@ def provenance(folder: Path) -> dict[str, list]:
     """Scales, seeds and training revisions named by the JSON files under `folder`."""
     scales, seeds, revisions = set(), set(), set()
     for data in _json_files(folder):
-        config = data.get("config") if isinstance(data.get("config"), dict) else {}
+        config: dict = data["config"] if isinstance(data.get("config"), dict) else {}
         for source in (data, config):
             if isinstance(source.get("scale"), str):
                 scales.add(source["scale"])

@@ -66,7 +66,8 @@ def table1_checks(ours: dict[str, dict[str, float]]) -> list:
 def build_rows(records: dict[tuple[str, ...], list[Any]]) -> tuple[list[dict], dict]:
     """Rows (means and spreads over each row's seeds) and {split: {row: mean AUC %}}."""
     per_seed = per_seed_auc(records, row_name)
-    rows, ours = [], {"val_seen": {}, "val_unseen": {}}
+    rows: list = []
+    ours: dict[str, dict[str, float]] = {"val_seen": {}, "val_unseen": {}}
     for negatives in TABLE1_ROWS:
         runs, name = records[negatives], row_name(negatives)
         row: dict[str, Any] = {"negatives": name, "PS": "ps" in negatives, "PR": "pr" in negatives,

@@ -74,7 +74,8 @@ def nvs_scoring_note() -> str:
 def build_rows(records: dict[tuple[str, ...], list[Any]]) -> tuple[list[dict], dict]:
     """Rows (means and spreads over the seeds of each row) and {split: {row: mean AUC %}}."""
     per_seed = per_seed_auc(records, row_name)
-    rows, ours = [], {"val_seen": {}, "val_unseen": {}}
+    rows: list = []
+    ours: dict[str, dict[str, float]] = {"val_seen": {}, "val_unseen": {}}
     for tasks in ROWS:
         runs, name = records[tasks], row_name(tasks)
         row: dict[str, Any] = {"training": name, "paper_val_seen": TABLE3_AUC[tasks]["val_seen"],

@@ -164,7 +164,7 @@ class AgentConfig(RunConfig):
     curve_instructions: int = 0
 
     # Fields added after runs were cached: the run cache keys them only when they differ from
-    # their default, so adding one does not retrain every cached run (paper_tables.run_cache).
+    # their default, so adding one does not retrain every run the reproduction has cached.
     KEYED_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("train_data", "warm_recipe", "warm_projections",
                                                       "frozen_encoder_steps", "stop_on_revisit",
                                                       "train_data_repeats", "warm_view_dropout",

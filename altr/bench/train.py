@@ -20,7 +20,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from paper_tables.run_cache import history_summary
+from altr.training.history import history_summary
 
 
 def history_totals(history: Sequence[dict[str, float]]) -> dict[str, float]:
