@@ -67,6 +67,7 @@ class Study:
     rows: dict[str, Row]
     comparisons: list[Comparison]
     notes: list[str] = field(default_factory=list)
+    summary_marker: str = ""  # the docs/results.md markers its verdict's tables go between
 
     def released(self, row: Row) -> list[tuple[int, Path]]:
         """(seed, release directory) of each released seed of `row`, in seed order."""
@@ -126,7 +127,7 @@ def load_study(folder: Path = DEFAULT_STUDY) -> Study:
     return Study(Path(folder), str(raw.get("title", Path(folder).name)), str(raw.get("data", "real")),
                  _strings(raw.get("agent_args", []), f"{path}: agent_args"),
                  _strings(raw.get("pretrain_args", []), f"{path}: pretrain_args"), rows, comparisons,
-                 [str(n) for n in raw.get("notes", [])])
+                 [str(n) for n in raw.get("notes", [])], str(raw.get("summary_marker", "")))
 
 
 def status_lines(study: Study) -> list[str]:

@@ -187,22 +187,38 @@ def plot_curves(study: Study, results: list[dict], out: Path) -> Path | None:
     return out
 
 
+RESULTS_DOC = REPO_ROOT / "docs" / "results.md"
+
+
+def with_summary(doc: str, marker: str, summary: str) -> str:
+    """`doc` with `summary` between its `<!-- MARKER table -->` and `<!-- end MARKER table -->`."""
+    start, end = f"<!-- {marker} table -->", f"<!-- end {marker} table -->"
+    if start not in doc or end not in doc:
+        raise ValueError(f"{RESULTS_DOC}: no {start} ... {end} markers for the study's summary")
+    return doc[: doc.index(start) + len(start)] + "\n" + summary + "\n" + doc[doc.index(end):]
+
+
 def write_verdict(study: Study, *, check: bool = False) -> int:
+    """VERDICT.md, verdict.json and curves.png of the study, and (when the manifest names a
+    `summary_marker`) its rows and claims in docs/results.md; `check`: compare, write nothing."""
     data_dir = resolve_data_dir(study.data)
     rows = {name: row_record(study, row) for name, row in study.rows.items() if study.released(row)}
     results = compare(study, data_dir)
     text = markdown(study, rows, results)
     numbers = json.dumps({"rows": rows, "comparisons": results}, indent=1)
     target = study.folder / "VERDICT.md"
+    outputs = [(target, text), (study.folder / "verdict.json", numbers)]
+    if study.summary_marker:
+        summary = text[text.index("## Rows"):].replace("## ", "#### ").strip()
+        outputs.append((RESULTS_DOC, with_summary(RESULTS_DOC.read_text(), study.summary_marker, summary)))
     if check:
-        stale = [p for p, new in ((target, text), (study.folder / "verdict.json", numbers))
-                 if not p.is_file() or p.read_text() != new]
+        stale = [p for p, new in outputs if not p.is_file() or p.read_text() != new]
         for path in stale:
             print(f"{path}: differs from what the releases give now; rerun `python -m paper_tables.study verdict`",
                   file=sys.stderr)
         return 1 if stale else 0
-    target.write_text(text)
-    (study.folder / "verdict.json").write_text(numbers)
+    for path, new in outputs:
+        path.write_text(new)
     plot_curves(study, results, study.folder / "curves.png")
     print(text)
     return 0

@@ -12,6 +12,11 @@ def test_the_committed_index_is_current():
     assert index.main(["--check"]) == 0
 
 
+def test_the_results_stay_within_their_weight_budget():
+    size = index.tracked_megabytes()
+    assert 1 < size < index.BUDGET_MB, f"docs/results/ tracks {size:.0f} MB (budget {index.BUDGET_MB} MB)"
+
+
 def test_a_directory_without_an_entry_is_refused(tmp_path, monkeypatch):
     for name in index.ENTRIES:
         (tmp_path / name).mkdir()

@@ -1,5 +1,5 @@
 """python -m altr.agents train --agent sf|rcm --warm-start none|language|visual|both [--pretrained RUN_DIR]
-    [--recipe split-lr|paper|same-lr|freeze-then-tune|with-projections]
+    [--recipe split-lr|paper|same-lr|freeze-then-tune|with-projections|shrink-perturb|norm-matched|relative-lr]
 --scale S --data-dir D --out RUN [--features SOURCE[:PATH]] [--steps N] [--seed S] [--device cpu|cuda]
     [--threads T] [--set key=value ...]
 

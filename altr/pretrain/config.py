@@ -189,9 +189,9 @@ PRESETS: dict[str, dict[str, Any]] = {
                     batch_instructions=16, steps=600, optimizer="adam", lr=3e-3, cosine=True,
                     balance_classes=True, checkpoint_every=200, log_every=25),
     # The real R2R data on this project's 2-core CPU: the default towers and recipe on the
-    # word-grounded object features (one global scale), with dropout 0.3 on them (measured:
-    # unseen-house AUC is limited by overfitting to the 61 training houses). 4,400 steps of
-    # 16 instructions = 5 epochs of the 14,039 train instructions, about 30 minutes on one core.
+    # line-of-sight views (one global scale), with dropout 0.3 on them (unseen-house AUC is
+    # limited by overfitting to the 61 training houses). 4,400 steps of 16 instructions = 5
+    # epochs of the 14,039 train instructions (wall times: docs/results/real-transfer/README.md).
     "real": dict(text_hidden=64, text_out=128, visual_hidden=128, attn_dim=64, cross_dim=64,
                  batch_instructions=16, steps=4400, optimizer="adam", lr=3e-3, cosine=True,
                  balance_classes=True, checkpoint_every=500, log_every=25, feature_source="sight",
@@ -204,7 +204,7 @@ PRESETS: dict[str, dict[str, Any]] = {
                        balance_classes=True, checkpoint_every=220, log_every=20, feature_source="sight",
                        feature_norm="global", view_dropout=0.3),
     # The paper's sizes and optimiser (Sec. 6.1); batch size and step count are our choice.
-    # The paper used ResNet-152 features; without images we give it the grounded objects.
+    # The paper used ResNet-152 features; without images it reads the line-of-sight views.
     "paper": dict(batch_instructions=32, steps=1_500_000, optimizer="sgd", lr=1e-2, checkpoint_every=5000,
                   log_every=100, feature_source="sight", feature_norm="global"),
 }

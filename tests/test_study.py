@@ -1,0 +1,96 @@
+"""The study as data (paper_tables.study): a manifest's rows trained and released by name, the
+status of every row, the verdict of its comparisons (with curves), and the refusals: an
+unknown row, a warm row before its pre-training, rows built on different features."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from altr.eval.compare import compare_runs
+from paper_tables import study as study_cli
+from paper_tables.study_verdict import write_verdict
+
+SMOKE_AGENT = ["--scale", "smoke", "--set", "progress=false", "--set", "steps=30", "--set", "eval_every=15",
+               "--set", "curve_instructions=8", "--set", "val_splits=val_unseen",
+               "--set", "val_max_instructions=0"]  # the verdict scores every val-unseen instruction
+
+
+@pytest.fixture(scope="module")
+def trained_study(smoke_data_dir, tmp_path_factory):
+    folder = tmp_path_factory.mktemp("study")
+    manifest = {
+        "title": "smoke study", "data": str(smoke_data_dir),
+        "pretrain_args": ["--scale", "smoke", "--set", "progress=false", "--set", "steps=20"],
+        "agent_args": SMOKE_AGENT,
+        "rows": {"pretrain": {"kind": "pretrain", "args": ["--tasks", "cma,nvs"], "seeds": [0]},
+                 "cold": {"label": "no pre-training", "args": ["--agent", "rcm"], "seeds": [0, 1]},
+                 "warm": {"label": "norm-matched", "pretrained": "pretrain", "seeds": [0],
+                          "args": ["--agent", "rcm", "--warm-start", "both", "--recipe", "norm-matched"]}},
+        "comparisons": [{"a": "warm", "b": "cold", "claim": "warm beats cold", "curves": True}]}
+    (folder / "study.json").write_text(json.dumps(manifest))
+    study = study_cli.load_study(folder)
+    runs = tmp_path_factory.mktemp("runs")
+    with pytest.raises(FileNotFoundError, match="not released yet"):
+        study_cli.train_row(study, "warm", 0, runs)
+    for row, seed in (("pretrain", 0), ("cold", 0), ("cold", 1), ("warm", 0)):
+        study_cli.train_row(study, row, seed, runs)
+    return study
+
+
+def test_rows_are_trained_and_released_by_name_with_their_commands(trained_study):
+    folder = trained_study.folder
+    released = sorted(p.parent.name for p in folder.glob("*/release.json"))
+    assert released == ["cold-seed0", "cold-seed1", "pretrain-seed0", "warm-seed0"]
+    record = json.loads((folder / "warm-seed0" / "release.json").read_text())
+    assert "--recipe norm-matched" in record["command"] and "--seed 0" in record["command"]
+    assert "--out RUN" in record["command"] and "pretrain-seed0" in record["command"]
+    assert (folder / "cold-seed0" / "checkpoint.pt").is_file() and not (folder / "cold-seed1" / "checkpoint.pt").exists()
+    lines = study_cli.status_lines(trained_study)
+    assert any(line.startswith("cold") and "released [0, 1]" in line for line in lines)
+
+
+def test_the_verdict_is_the_paired_comparison_of_the_releases(trained_study, smoke_data_dir):
+    assert write_verdict(trained_study) == 0
+    folder = trained_study.folder
+    numbers = json.loads((folder / "verdict.json").read_text())
+    result = numbers["comparisons"][0]
+    direct = compare_runs([folder / "warm-seed0"], [folder / "cold-seed0", folder / "cold-seed1"], "val_unseen",
+                          smoke_data_dir)
+    assert result["SPL_difference"] == direct["SPL_difference"] and result["verdict"] == direct["verdict"]
+    assert set(result["crossover"]) >= {"step", "low", "high", "still_leading"}
+    assert result["mean_over_run"]["until_step"] == 30
+    assert (folder / "curves.png").is_file() and "warm beats cold" in (folder / "VERDICT.md").read_text()
+    assert write_verdict(trained_study, check=True) == 0
+    (folder / "VERDICT.md").write_text("stale\n")
+    assert write_verdict(trained_study, check=True) == 1
+    write_verdict(trained_study)
+
+
+def test_rows_built_on_other_features_are_not_compared(trained_study):
+    path = trained_study.folder / "warm-seed0" / "release.json"
+    original = path.read_text()
+    record = json.loads(original)
+    path.write_text(json.dumps({**record, "features": {**record["features"], "digest": "0" * 64}}))
+    try:
+        with pytest.raises(ValueError, match="different feature builds"):
+            write_verdict(trained_study)
+    finally:
+        path.write_text(original)
+
+
+def test_a_manifest_that_names_a_missing_row_is_refused(tmp_path):
+    (tmp_path / "study.json").write_text(json.dumps({
+        "rows": {"cold": {"args": [], "seeds": [0]}},
+        "comparisons": [{"a": "warm", "b": "cold"}]}))
+    with pytest.raises(ValueError, match="'warm', which is not a row"):
+        study_cli.load_study(tmp_path)
+    (tmp_path / "study.json").write_text(json.dumps({"rows": {"cold": {"args": [], "seeds": []}}}))
+    with pytest.raises(ValueError, match="seeds must be a non-empty list"):
+        study_cli.load_study(tmp_path)
+    assert study_cli.main(["--study", str(tmp_path / "nowhere"), "status"]) == 2
+
+
+def test_the_committed_study_verdict_is_what_its_releases_give(real_data_dir):
+    assert study_cli.main(["verdict", "--check"]) == 0
