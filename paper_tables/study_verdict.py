@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from altr.agents.release import read_release
+from altr.agents.release import read_release, same_features
 from altr.data.locate import resolve_data_dir
 from altr.eval.compare import compare_runs
 from altr.eval.learning_curves import (
@@ -39,20 +39,15 @@ def _mean_sd(values: list[float]) -> str:
     return f"{np.mean(values):.1f} ± {np.std(values, ddof=1):.1f}"
 
 
-def feature_build(study: Study, row: Row) -> str:
-    """The feature digest every released seed of `row` read; an error when they differ."""
-    digests = {(read_release(path).get("features") or {}).get("digest", "unrecorded") for _, path in study.released(row)}
-    if len(digests) > 1:
-        raise ValueError(f"{row.name}: its seeds read different feature builds {sorted(digests)}")
-    return digests.pop() if digests else "unrecorded"
-
-
 def row_record(study: Study, row: Row) -> dict[str, Any]:
     releases = [read_release(path) for _, path in study.released(row)]
     metric = lambda key: [r["val_metrics"][key] for r in releases if key in r.get("val_metrics", {})]  # noqa: E731
     record: dict[str, Any] = {"seeds": [s for s, _ in study.released(row)], "label": row.label}
     if row.kind == "pretrain":
-        record["val_auc"] = [r.get("val_auc") for r in releases]
+        unseen = [(r.get("diagnostics") or {}).get("val_unseen", {}) for r in releases]
+        record["val_unseen_auc"] = [(r.get("val_auc") or {}).get("val_unseen") for r in releases]
+        record["val_unseen_auc_vs_ps"] = [u.get("auc_by_kind", {}).get("ps") for u in unseen]
+        record["val_unseen_auc_swapped"] = [u.get("shuffled_instruction_auc") for u in unseen]
         return record
     for split in ("val_seen", "val_unseen"):
         for key in ("SR", "SPL"):
@@ -72,10 +67,7 @@ def compare(study: Study, data_dir: Path) -> list[dict[str, Any]]:
         if not runs_a or not runs_b:
             out.append({"claim": c.claim, "a": c.a, "b": c.b, "missing": True})
             continue
-        build_a, build_b = feature_build(study, row_a), feature_build(study, row_b)
-        if build_a != build_b:
-            raise ValueError(f"{c.a} and {c.b} read different feature builds ({build_a[:12]}, {build_b[:12]}): "
-                             "runs are compared only on the same features")
+        same_features(runs_a, runs_b)
         result = compare_runs(runs_a, runs_b, "val_unseen", data_dir, c.claim)
         result.update(a_row=c.a, b_row=c.b, paper=c.paper, runs_a=[p.name for p in runs_a],
                       runs_b=[p.name for p in runs_b])
@@ -116,9 +108,10 @@ def markdown(study: Study, rows: dict[str, dict], results: list[dict]) -> str:
              "start / end | language gates above 3, start / end |", "|---|---|---|---|---|---|---|---|"]
     for name, r in rows.items():
         if study.rows[name].kind == "pretrain":
-            aucs = [a for a in r["val_auc"] if a]
-            cell = ", ".join(f"{100 * a['val_unseen']:.1f}" for a in aucs) or "-"
-            lines.append(f"| {name} | {r['label']} | {len(r['seeds'])} | pre-training, val-unseen AUC {cell} | | | | |")
+            auc = lambda key, r=r: ", ".join(f"{100 * a:.1f}" for a in r[key] if a is not None) or "-"  # noqa: E731
+            lines.append(f"| {name} | {r['label']} | {len(r['seeds'])} | pre-training; val-unseen AUC (PR + RW) "
+                         f"{auc('val_unseen_auc')}, against PS {auc('val_unseen_auc_vs_ps')}, instructions swapped "
+                         f"{auc('val_unseen_auc_swapped')} | | | | |")
             continue
         share = lambda moment, enc, r=r: (f"{100 * r[f'diagnostics_{moment}'][f'{enc}/gates_above_3']:.1f}%"  # noqa: E731
                                           if f"{enc}/gates_above_3" in r[f"diagnostics_{moment}"] else "-")

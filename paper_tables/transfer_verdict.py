@@ -24,7 +24,7 @@ from collections import defaultdict
 from collections.abc import Sequence
 from pathlib import Path
 
-from altr.agents.release import read_release, short_revision
+from altr.agents.release import read_release, same_features, short_revision
 from altr.data.locate import DATA_DIR_HELP, data_dir_argument, resolve_data_dir
 from altr.eval.compare import compare_runs
 from altr.paths import REPO_ROOT
@@ -166,6 +166,8 @@ def _mean_sd(values: Sequence[float]) -> str:
 
 def build(data_dir: Path, transfer_dir: Path = TRANSFER_DIR, baseline_dir: Path = BASELINE_DIR) -> tuple[str, dict]:
     rows = collect_rows(transfer_dir, baseline_dir)
+    for a, b, _ in comparisons(rows):
+        same_features(rows[a], rows[b])
     results = [compare_runs(rows[a], rows[b], "val_unseen", data_dir, claim) for a, b, claim in comparisons(rows)]
     for result in results:  # paths relative to the repository, so the file does not depend on the checkout
         for key in ("runs_a", "runs_b"):

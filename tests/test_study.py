@@ -74,7 +74,7 @@ def test_rows_built_on_other_features_are_not_compared(trained_study):
     record = json.loads(original)
     path.write_text(json.dumps({**record, "features": {**record["features"], "digest": "0" * 64}}))
     try:
-        with pytest.raises(ValueError, match="different feature builds"):
+        with pytest.raises(ValueError, match="read different feature builds"):
             write_verdict(trained_study)
     finally:
         path.write_text(original)

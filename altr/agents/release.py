@@ -145,6 +145,20 @@ def read_release(release_dir: str | Path) -> dict[str, Any]:
     return json.loads(path.read_text())
 
 
+def feature_build(release_dir: str | Path) -> str:
+    """The digest of the feature build a released run read (release.json's "features"), or
+    "unrecorded" for a release made before runs recorded it."""
+    return (read_release(release_dir).get("features") or {}).get("digest", "unrecorded")
+
+
+def same_features(runs_a: list[Path], runs_b: list[Path]) -> None:
+    """Refuse to compare runs that read different feature builds."""
+    builds = {feature_build(r) for r in [*runs_a, *runs_b]}
+    if len(builds) > 1:
+        names = ", ".join(f"{Path(r).name}: {feature_build(r)[:12]}" for r in [*runs_a, *runs_b])
+        raise ValueError(f"runs read different feature builds ({names}): runs are compared only on the same features")
+
+
 ROW_KEYS = (("val_seen", "SR"), ("val_seen", "SPL"), ("val_unseen", "SR"), ("val_unseen", "SPL"),
             ("val_unseen", "PL"), ("val_unseen", "swapped_SR"))
 
