@@ -1,5 +1,6 @@
 """Shared fixtures. Tests that need the real R2R data (../shared/data or $ALTR_DATA) skip
-when it is absent, except in CI (CI=true), where its absence is a failure."""
+when it is absent, except in CI (CI=true), where its absence is a failure (support.shared,
+the rule for everything tests read from beside the checkout)."""
 
 from __future__ import annotations
 
@@ -8,18 +9,13 @@ import shutil
 from pathlib import Path
 
 import pytest
+from support.shared import require_shared
 
 from altr.paths import shared_data_dir
 
 
 def _require_real_data() -> Path:
-    found = shared_data_dir()
-    if found is None:
-        message = "real R2R data not found (set ALTR_DATA or place it at ../shared/data)"
-        if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
-            pytest.fail(message + " -- required in CI")
-        pytest.skip(message)
-    return found
+    return require_shared(shared_data_dir(), "real R2R data not found (set ALTR_DATA or place it at ../shared/data)")
 
 
 @pytest.fixture(scope="session", autouse=True)

@@ -55,9 +55,16 @@ def test_table6_claim_needs_both_encoders_to_beat_each_single_one():
     assert not claim.ours_holds and claim.ours_margin == pytest.approx(-0.1)
 
 
-def test_paper_rows_map_to_the_recorded_numbers():
-    assert table5_agent_pretraining.paper_row("rcm", "CMA+NVS") is TABLE5_TASK_ABLATION[("rcm", True, True)]
-    assert table5_agent_pretraining.paper_row("sf", "NVS") is TABLE5_TASK_ABLATION[("speaker_follower", False, True)]
+def test_each_row_of_table5_gets_the_papers_numbers_for_its_agent_and_tasks():
+    # Val-unseen SPL of the paper's Table 5 as printed, row by row (the rows this script writes):
+    # a source name read as the wrong tasks, or an agent as the other, gives another column.
+    printed = {"sf": [29.0, 26.8, 20.9, 31.2], "rcm": [32.7, 42.0, 20.6, 43.0]}
+    got = {agent: [table5_agent_pretraining.paper_row(agent, source)["val_unseen"]["SPL"]
+                   for source in table5_agent_pretraining.SOURCES] for agent in table5_agent_pretraining.AGENTS}
+    assert table5_agent_pretraining.SOURCES == ("none", "CMA", "NVS", "CMA+NVS")
+    assert got == printed
+    rows = [table5_agent_pretraining.paper_row(a, s) for a in printed for s in table5_agent_pretraining.SOURCES]
+    assert len({id(row) for row in rows}) == len(TABLE5_TASK_ABLATION), "every row of the paper, each once"
 
 
 def test_figure4_outcomes_and_the_choice_of_episodes():

@@ -107,7 +107,7 @@ def rcm_run(smoke_data_dir, tmp_path_factory):
 
 
 @pytest.mark.parametrize("agent", ["sf", "rcm"])
-def test_the_smoke_runs_end_with_the_pinned_weights(agent, sf_run, rcm_run):
+def test_the_smoke_runs_train_as_pinned(agent, sf_run, rcm_run):
     assert_pinned(agent, (sf_run if agent == "sf" else rcm_run).out_dir)
 
 

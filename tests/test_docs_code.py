@@ -17,6 +17,7 @@ import shlex
 import sys
 from functools import cache
 from pathlib import Path
+from unittest import mock
 
 import pytest
 
@@ -55,31 +56,43 @@ def shell_commands() -> list[tuple[str, str, list[str]]]:
 
 
 @cache
-def _help(command: str) -> str:
-    """`python -m <command> --help`, run in this process (argparse prints and exits 0)."""
+def _help(command: str) -> tuple[str, frozenset[str]]:
+    """`python -m <command> --help`, run in this process (argparse prints and exits 0): the
+    help text, and the option strings of the parser that printed it (the subcommand's own for
+    `module sub`). Read from the parser, not the text, which also mentions flags in prose."""
     module, *sub = command.split()
-    out = io.StringIO()
+    out, options = io.StringIO(), []
+    print_help = argparse.ArgumentParser.print_help
+
+    def keep_options(self, file=None):
+        options.append(frozenset(s for action in self._actions for s in action.option_strings))
+        print_help(self, file)
+
     argv = sys.argv
     sys.argv = [module, *sub, "--help"]
     try:
-        with contextlib.redirect_stdout(out), pytest.raises(SystemExit) as stopped:
+        with (mock.patch.object(argparse.ArgumentParser, "print_help", keep_options),
+              contextlib.redirect_stdout(out), pytest.raises(SystemExit) as stopped):
             runpy.run_module(module, run_name="__main__", alter_sys=False)
     finally:
         sys.argv = argv
     assert stopped.value.code in (0, None), f"python -m {command} --help exited {stopped.value.code}"
-    return out.getvalue()
+    assert len(options) == 1, f"python -m {command} --help printed {len(options)} parsers' help"
+    return out.getvalue(), options[0]
 
 
 @cache
 def _has_subcommands(module: str) -> bool:
-    return "{" in _help(module).split("\n\n")[0]  # argparse lists subcommands as {a,b,c} in the usage line
+    return "{" in _help(module)[0].split("\n\n")[0]  # argparse lists subcommands as {a,b,c} in the usage line
 
 
 def test_shell_commands_name_existing_modules_and_flags():
     commands = shell_commands()
     assert len(commands) > 10  # the README's stages at least
+    # Whole flags: argparse would accept "--seed" as an abbreviation of "--seeds", and a
+    # substring test would too, but the documentation should name the flag the reader must type.
     unknown = [(doc, command, flag) for doc, command, flags in commands for flag in flags
-               if flag not in _help(command)]
+               if flag not in _help(command)[1]]
     assert not unknown, f"flags the commands do not accept: {unknown}"
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import re
 
 import pytest
+from support.shared import require_shared
 
 from altr.paths import REPO_ROOT
 from paper_tables import paper_numbers as pn
@@ -16,9 +17,8 @@ METRICS = ("PL", "NE", "SR", "SPL")
 
 @pytest.fixture(scope="module")
 def tex() -> str:
-    if not PAPER.is_file():
-        pytest.skip(f"{PAPER}: the paper's source is not beside the checkout")
-    return PAPER.read_text()
+    # The real data's rule (tests/conftest.py): skipped when absent, a failure in CI.
+    return require_shared(PAPER, f"{PAPER}: the paper's source is not beside the checkout").read_text()
 
 
 def table_rows(tex: str, label: str) -> list[list[str]]:

@@ -39,7 +39,7 @@ def smoke_run(smoke_data_dir, tmp_path_factory):
     return train(cfg)
 
 
-def test_the_smoke_run_ends_with_the_pinned_weights(smoke_run):
+def test_the_smoke_run_trains_as_pinned(smoke_run):
     assert_pinned("pretrain", smoke_run.out_dir)
 
 

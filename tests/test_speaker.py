@@ -65,7 +65,7 @@ def tiny_run(smoke_data_dir, tmp_path_factory):
     return out
 
 
-def test_the_tiny_run_ends_with_the_pinned_weights(tiny_run):
+def test_the_tiny_run_trains_as_pinned(tiny_run):
     assert_pinned("speaker", tiny_run)
 
 

@@ -124,10 +124,15 @@ def test_changed_config_is_refused_and_non_semantic_keys_may_change(tmp_path):
 
 
 def test_environment_file_records_versions_and_no_machine_paths(tmp_path):
-    run(tmp_path)
+    import numpy
+
+    run(tmp_path, seed=3)  # not the default seed, so the file shows the run's own
     env = json.loads((tmp_path / "environment.json").read_text())
     for key in ("python", "torch", "numpy", "altr", "device", "torch_threads", "git", "seed", "ranks", "cpu", "cpu_count"):
         assert key in env, key
+    assert env["seed"] == 3 and env["ranks"] == 1 and env["device"] == "cpu"
+    assert env["torch"] == torch.__version__ and env["numpy"] == numpy.__version__
+    assert env["git"] == git_revision() and env["torch_threads"] == torch.get_num_threads()
     assert set(env["git"]) == {"revision", "dirty"} and env["git"]["dirty"] in (True, False, None)
 
     def strings(value: Any) -> list[str]:
@@ -144,14 +149,25 @@ def test_revision_label_marks_dirty_trees():
     assert revision_label({"revision": "unknown", "dirty": None}) == "unknown"
 
 
+def tensorboard_scalars(log_dir: Path) -> dict[str, list[tuple[int, float]]]:
+    """{tag: [(step, value), ...]} of the TensorBoard event files under `log_dir`."""
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    events = EventAccumulator(str(log_dir))
+    events.Reload()
+    return {tag: [(e.step, e.value) for e in events.Scalars(tag)] for tag in events.Tags()["scalars"]}
+
+
 def test_scalar_log_keeps_its_columns_and_writes_tensorboard_events(tmp_path):
     with ScalarLog(tmp_path, ["loss", "epoch"], tensorboard=True) as log:
         log.write(1, {"loss": 0.5, "epoch": 0})
+        log.write(2, {"loss": float("nan")})  # kept in the CSV; TensorBoard gets finite values only
+        log.write(3, {"loss": 0.25, "epoch": 1})
         with pytest.raises(KeyError, match="not among"):
-            log.write(2, {"accuracy": 1.0})
-    assert (tmp_path / SCALARS_NAME).read_text().splitlines() == ["step,loss,epoch", "1,0.5,0"]
-    events = list((tmp_path / TENSORBOARD_DIR).glob("events.out.tfevents.*"))
-    assert events and events[0].stat().st_size > 0
+            log.write(4, {"accuracy": 1.0})
+    assert (tmp_path / SCALARS_NAME).read_text().splitlines() == ["step,loss,epoch", "1,0.5,0", "2,nan,", "3,0.25,1"]
+    assert tensorboard_scalars(tmp_path / TENSORBOARD_DIR) == {"loss": [(1, 0.5), (3, 0.25)],
+                                                               "epoch": [(1, 0.0), (3, 1.0)]}
     with pytest.raises(ValueError, match="unique"):
         ScalarLog(tmp_path / "bad", ["loss", "loss"], tensorboard=False)
 
@@ -160,6 +176,10 @@ def test_without_tensorboard_only_the_csv_is_written(tmp_path, monkeypatch):
     import altr.training.scalars as scalars
 
     monkeypatch.setattr(scalars, "tensorboard_available", lambda: False)
-    with ScalarLog(tmp_path, ["loss"]) as log:
+    with ScalarLog(tmp_path, ["loss", "val/mse"]) as log:
         log.write(1, {"loss": 1.0})
-    assert (tmp_path / SCALARS_NAME).is_file() and not (tmp_path / TENSORBOARD_DIR).exists()
+        log.write(2, {"loss": 0.75, "val/mse": 0.125})
+    assert read_scalars(tmp_path / SCALARS_NAME) == (["step", "loss", "val/mse"],
+                                                     [{"step": 1.0, "loss": 1.0},
+                                                      {"step": 2.0, "loss": 0.75, "val/mse": 0.125}])
+    assert not (tmp_path / TENSORBOARD_DIR).exists()
