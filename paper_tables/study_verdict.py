@@ -162,7 +162,8 @@ def plot_curves(study: Study, results: list[dict], out: Path) -> Path | None:
     for name, (steps, values) in curved.items():
         mean = values.mean(axis=0)
         area = float(mean_over_run(steps, values).mean())
-        ax.plot(steps, mean, color=colours[name], label=f"{name} ({len(values)} seed{'s' if len(values) > 1 else ''}; mean over run {area:.1f})")
+        seeds = f"{len(values)} seed{'s' if len(values) > 1 else ''}"
+        ax.plot(steps, mean, color=colours[name], label=f"{name} ({seeds}; mean over run {area:.1f})")
         if len(values) > 1:
             ax.fill_between(steps, values.min(axis=0), values.max(axis=0), color=colours[name], alpha=0.15)
     for r in results:
