@@ -33,16 +33,16 @@ def test_step_rewards_telescope_and_end_with_the_success_indicator(real_world):
     check()
 
 
-def test_final_indicator_is_inclusive_at_the_threshold(real_world):
+def test_final_indicator_is_the_official_strict_threshold(real_world):
     scan = real_world.scans[0]
     ids = real_world.viewpoints(scan)
     a, b = real_world.edges(scan)[0]
     length = real_world.path_length(scan, [ids[a], ids[b]])
     at = altr_core.step_rewards(real_world, [scan], [[ids[a]]], [ids[b]], success_distance=length)
-    below = altr_core.step_rewards(
-        real_world, [scan], [[ids[a]]], [ids[b]], success_distance=np.nextafter(length, 0)
+    above = altr_core.step_rewards(
+        real_world, [scan], [[ids[a]]], [ids[b]], success_distance=np.nextafter(length, np.inf)
     )
-    assert at.tolist() == [[1.0]] and below.tolist() == [[0.0]]
+    assert at.tolist() == [[0.0]] and above.tolist() == [[1.0]]  # success is d < threshold, as SR
     # the default threshold is 3 m
     default = altr_core.step_rewards(real_world, [scan], [[ids[b], ids[a]]], [ids[b]])
     assert default[0, 0] == pytest.approx(-length)
