@@ -21,7 +21,6 @@ A warm row names its pre-training row; its seeds warm-start from that row's firs
 from __future__ import annotations
 
 import argparse
-import json
 import shlex
 import subprocess
 import sys
@@ -29,6 +28,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from altr.config_file import read_config_object
 from altr.paths import REPO_ROOT
 
 DEFAULT_STUDY = REPO_ROOT / "docs" / "results" / "real-plasticity"
@@ -97,12 +97,7 @@ def load_study(folder: Path = DEFAULT_STUDY) -> Study:
     """The study of `folder`/study.json, checked: every comparison and pre-training reference
     names a row, every row has seeds."""
     path = Path(folder) / MANIFEST_NAME
-    try:
-        raw = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise FileNotFoundError(f"{path}: no study manifest") from None
-    except json.JSONDecodeError as err:
-        raise ValueError(f"{path}: malformed JSON ({err.msg}, line {err.lineno})") from None
+    raw = read_config_object(path)  # a missing file, malformed JSON or a non-object names the file
     rows: dict[str, Row] = {}
     for name, spec in raw.get("rows", {}).items():
         where = f"{path}: row {name!r}"

@@ -27,16 +27,13 @@ from altr.eval.learning_curves import (
 )
 from altr.paths import REPO_ROOT
 from paper_tables.study import Row, Study
+from paper_tables.transfer_verdict import _mean_sd as mean_sd
 
 CURVE_SPLIT, CURVE_METRIC = "val_unseen", "SPL"
 
 
 def _mean_sd(values: list[float]) -> str:
-    if not values:
-        return "-"
-    if len(values) == 1:
-        return f"{values[0]:.1f}"
-    return f"{np.mean(values):.1f} ± {np.std(values, ddof=1):.1f}"
+    return mean_sd(values) if values else "-"
 
 
 def row_record(study: Study, row: Row) -> dict[str, Any]:
