@@ -57,6 +57,16 @@ class Comparison:
     curves: bool = False  # also compare the learning curves (crossover, mean over the run)
 
 
+@dataclass(frozen=True)
+class Selection:
+    """A choice the study makes from its runs: the row of `among` with the best mean `metric`
+    on `split` over its released seeds (val seen: val unseen never chooses)."""
+    name: str
+    among: tuple[str, ...]
+    split: str = "val_seen"
+    metric: str = "SPL"
+
+
 @dataclass
 class Study:
     folder: Path
@@ -67,7 +77,8 @@ class Study:
     rows: dict[str, Row]
     comparisons: list[Comparison]
     notes: list[str] = field(default_factory=list)
-    summary_marker: str = ""  # the docs/results.md markers its verdict's tables go between
+    summary_marker: str = ""
+    selections: list[Selection] = field(default_factory=list)  # the docs/results.md markers its verdict's tables go between
 
     def released(self, row: Row) -> list[tuple[int, Path]]:
         """(seed, release directory) of each released seed of `row`, in seed order."""
@@ -119,10 +130,19 @@ def load_study(folder: Path = DEFAULT_STUDY) -> Study:
                 raise ValueError(f"{path}: comparison {k} names {spec.get(side)!r}, which is not a row")
         comparisons.append(Comparison(spec["a"], spec["b"], str(spec.get("claim", f"{spec['a']} beats {spec['b']}")),
                                       str(spec.get("paper", "")), bool(spec.get("curves", False))))
+    selections = []
+    for k, spec in enumerate(raw.get("selections", [])):
+        among = _strings(spec.get("among"), f"{path}: selection {k} among")
+        if unknown := [n for n in among if n not in rows or rows[n].kind != "agent"]:
+            raise ValueError(f"{path}: selection {k} chooses among {unknown}, which are not agent rows")
+        if spec.get("split", "val_seen") == "val_unseen":
+            raise ValueError(f"{path}: selection {k} chooses on val_unseen, the split that judges: choose on val_seen")
+        selections.append(Selection(str(spec.get("name", f"selection {k}")), among, str(spec.get("split", "val_seen")),
+                                    str(spec.get("metric", "SPL"))))
     return Study(Path(folder), str(raw.get("title", Path(folder).name)), str(raw.get("data", "real")),
                  _strings(raw.get("agent_args", []), f"{path}: agent_args"),
                  _strings(raw.get("pretrain_args", []), f"{path}: pretrain_args"), rows, comparisons,
-                 [str(n) for n in raw.get("notes", [])], str(raw.get("summary_marker", "")))
+                 [str(n) for n in raw.get("notes", [])], str(raw.get("summary_marker", "")), selections)
 
 
 def status_lines(study: Study) -> list[str]:

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from altr.eval.compare import compare_runs
@@ -13,7 +14,7 @@ from paper_tables import study as study_cli
 from paper_tables.study_verdict import write_verdict
 
 SMOKE_AGENT = ["--scale", "smoke", "--set", "progress=false", "--set", "steps=30", "--set", "eval_every=15",
-               "--set", "curve_instructions=8", "--set", "val_splits=val_unseen",
+               "--set", "curve_instructions=8", "--set", "val_splits=val_seen,val_unseen",
                "--set", "val_max_instructions=0"]  # the verdict scores every val-unseen instruction
 
 
@@ -28,7 +29,8 @@ def trained_study(smoke_data_dir, tmp_path_factory):
                  "cold": {"label": "no pre-training", "args": ["--agent", "rcm"], "seeds": [0, 1]},
                  "warm": {"label": "norm-matched", "pretrained": "pretrain", "seeds": [0],
                           "args": ["--agent", "rcm", "--warm-start", "both", "--recipe", "norm-matched"]}},
-        "comparisons": [{"a": "warm", "b": "cold", "claim": "warm beats cold", "curves": True}]}
+        "comparisons": [{"a": "warm", "b": "cold", "claim": "warm beats cold", "curves": True}],
+        "selections": [{"name": "the better row", "among": ["cold", "warm"]}]}
     (folder / "study.json").write_text(json.dumps(manifest))
     study = study_cli.load_study(folder)
     runs = tmp_path_factory.mktemp("runs")
@@ -62,6 +64,10 @@ def test_the_verdict_is_the_paired_comparison_of_the_releases(trained_study, smo
     assert set(result["crossover"]) >= {"step", "low", "high", "still_leading"}
     assert result["mean_over_run"]["until_step"] == 30
     assert (folder / "curves.png").is_file() and "warm beats cold" in (folder / "VERDICT.md").read_text()
+    selection = numbers["selections"][0]
+    means = {n: float(np.mean(numbers["rows"][n]["val_seen/SPL"])) for n in ("cold", "warm")}
+    assert selection["chosen"] == max(means, key=means.get) and selection["split"] == "val_seen"
+    assert f"the better row: **{selection['chosen']}**" in (folder / "VERDICT.md").read_text()
     assert write_verdict(trained_study, check=True) == 0
     (folder / "VERDICT.md").write_text("stale\n")
     assert write_verdict(trained_study, check=True) == 1
@@ -72,12 +78,18 @@ def test_rows_built_on_other_features_are_not_compared(trained_study):
     path = trained_study.folder / "warm-seed0" / "release.json"
     original = path.read_text()
     record = json.loads(original)
-    path.write_text(json.dumps({**record, "features": {**record["features"], "digest": "0" * 64}}))
+    features = record["features"]
     try:
-        with pytest.raises(ValueError, match="read different feature builds"):
+        # Another digest with the same fingerprint: the same features up to rounding, compared.
+        path.write_text(json.dumps({**record, "features": {**features, "digest": "0" * 64}}))
+        assert write_verdict(trained_study) == 0
+        moved = {**features["fingerprint"], "signed_sum": [v + 1.0 for v in features["fingerprint"]["signed_sum"]]}
+        path.write_text(json.dumps({**record, "features": {**features, "digest": "0" * 64, "fingerprint": moved}}))
+        with pytest.raises(ValueError, match="read different features.*signed_sum differs"):
             write_verdict(trained_study)
     finally:
         path.write_text(original)
+        write_verdict(trained_study)
 
 
 def test_a_manifest_that_names_a_missing_row_is_refused(tmp_path):
@@ -90,6 +102,11 @@ def test_a_manifest_that_names_a_missing_row_is_refused(tmp_path):
     with pytest.raises(ValueError, match="seeds must be a non-empty list"):
         study_cli.load_study(tmp_path)
     assert study_cli.main(["--study", str(tmp_path / "nowhere"), "status"]) == 2
+    (tmp_path / "study.json").write_text(json.dumps({
+        "rows": {"cold": {"args": [], "seeds": [0]}},
+        "selections": [{"among": ["cold"], "split": "val_unseen"}]}))
+    with pytest.raises(ValueError, match="chooses on val_unseen"):
+        study_cli.load_study(tmp_path)
 
 
 def test_the_committed_study_verdict_is_what_its_releases_give(real_data_dir):

@@ -32,6 +32,7 @@ from altr.agents.config import AgentConfig
 from altr.agents.curve import CURVE_NAME
 from altr.agents.curve import PREFIX as CURVE_PREFIX
 from altr.agents.trainer import CHECKPOINT_FORMAT, RESULT_NAME, results_file_name
+from altr.data.features.identity import build_difference
 from altr.training import read_checkpoint
 from altr.training.checkpoint import state_digest
 
@@ -145,18 +146,23 @@ def read_release(release_dir: str | Path) -> dict[str, Any]:
     return json.loads(path.read_text())
 
 
-def feature_build(release_dir: str | Path) -> str:
-    """The digest of the feature build a released run read (release.json's "features"), or
-    "unrecorded" for a release made before runs recorded it."""
-    return (read_release(release_dir).get("features") or {}).get("digest", "unrecorded")
+def feature_identity(release_dir: str | Path) -> dict[str, Any] | None:
+    """The identity of the feature build a released run read (release.json's "features"), or
+    None for a release made before runs recorded it."""
+    return read_release(release_dir).get("features")
 
 
 def same_features(runs_a: list[Path], runs_b: list[Path]) -> None:
-    """Refuse to compare runs that read different feature builds."""
-    builds = {feature_build(r) for r in [*runs_a, *runs_b]}
-    if len(builds) > 1:
-        names = ", ".join(f"{Path(r).name}: {feature_build(r)[:12]}" for r in [*runs_a, *runs_b])
-        raise ValueError(f"runs read different feature builds ({names}): runs are compared only on the same features")
+    """Refuse to compare runs that read different features (altr.data.features.identity)."""
+    runs = [*runs_a, *runs_b]
+    identities = [feature_identity(r) for r in runs]
+    if not any(identities):
+        return  # releases from before runs recorded their features: nothing to tell them apart
+    for run, identity in zip(runs[1:], identities[1:], strict=True):
+        difference = build_difference(identities[0], identity)
+        if difference:
+            raise ValueError(f"{Path(runs[0]).name} and {Path(run).name} read different features ({difference}): "
+                             "runs are compared only on the same features")
 
 
 ROW_KEYS = (("val_seen", "SR"), ("val_seen", "SPL"), ("val_unseen", "SR"), ("val_unseen", "SPL"),

@@ -30,6 +30,7 @@ from altr.agents.losses import discounted_returns, imitation_loss, reinforce_los
 from altr.agents.navigator import Navigator, NavigatorConfig
 from altr.agents.rollout import Rollout, rollout
 from altr.agents.warm_start import encoder_parameters, load_projections
+from altr.data.features.identity import build_difference
 from altr.data.orientation import MOVE_DIM
 from altr.models import LanguageEncoderConfig, VisualEncoderConfig, load_encoders
 from altr.training import Distributed, TrainingTask, train_config
@@ -162,11 +163,12 @@ class AgentTask(EpochBatches, TrainingTask):
         scans = {i.scan for i in self.train_instr} | {s for split in cfg.val_splits for s in data.scans(split)}
         table = FeatureTable(store, data.world, sorted(scans), cfg.prefetch_mb)
         self.features = store.identity()
-        trained_on = (warm.meta.get("features") or {}).get("digest") if warm is not None and cfg.warm_visual() else None
-        if trained_on and trained_on != self.features["digest"]:
-            raise ValueError(f"{cfg.pretrained}: the visual encoder was pre-trained on another build of the "
-                             f"{cfg.feature_source!r} features (digest {trained_on[:12]}, this agent reads "
-                             f"{self.features['digest'][:12]}): a warm-started encoder must see what it was trained on")
+        trained_on = warm.meta.get("features") if warm is not None and cfg.warm_visual() else None
+        difference = build_difference(trained_on, self.features) if trained_on else None
+        if difference:
+            raise ValueError(f"{cfg.pretrained}: the visual encoder was pre-trained on other "
+                             f"{cfg.feature_source!r} features than this agent reads ({difference}): "
+                             "a warm-started encoder must see what it was trained on")
         self.agent_data = AgentData(data, vocab, table, PanoramicEnv(data.world, table, max_steps=cfg.max_steps))
 
         if saved:

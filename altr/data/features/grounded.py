@@ -58,8 +58,15 @@ from altr.data.vocab import SPECIALS, Vocab, tokenize
 if TYPE_CHECKING:
     from altr.data.features.source import DataSource
 
-VERSION = 1  # bump when the construction changes, so old caches are not reused
+VERSION = 2  # bump when the construction changes, so old caches are not reused
 N_STATS = 2
+# The projected word space is rounded to this grid (1.5e-8, about a float32 ulp of a word
+# vector's entries): LAPACK's SVD and BLAS's product differ in their last bits between thread
+# counts and CPU kernels, and without the rounding those bits reached the cache, so one
+# machine's build was not another's (real 'sight' build: 5 digests from 4 OpenBLAS kernels x
+# 1-2 threads before, one after). What follows is elementwise arithmetic, the same on every
+# CPU, so equal word tables give equal caches.
+WORD_GRID = 2.0**-26
 
 
 @dataclass(frozen=True)
@@ -102,7 +109,8 @@ class WordSpace:
         self.vectors = np.asarray(vectors, dtype=np.float64)
         if components:
             words = self.vectors[sorted(self.index.values())]
-            self.vectors = self.vectors @ principal_projection(words, components)
+            projected = self.vectors @ principal_projection(words, components)
+            self.vectors = np.round(projected / WORD_GRID) * WORD_GRID  # exact: a power of two
         self.dim = int(self.vectors.shape[1])
 
     def embed(self, name: str) -> np.ndarray | None:

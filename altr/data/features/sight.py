@@ -66,7 +66,7 @@ from altr.data.vocab import SPECIALS, Vocab
 if TYPE_CHECKING:
     from altr.data.features.source import DataSource
 
-VERSION = 1  # bump when the construction changes, so old caches are not reused
+VERSION = 2  # bump when the construction changes, so old caches are not reused
 N_STATS = 4
 DECAY_M = 3.0  # metres: a viewpoint 3 m further away weighs e times less
 SURROUNDINGS_SCALE = 1.0 / N_HEADINGS  # a viewpoint's 36 object rows summed ~ three sweeps

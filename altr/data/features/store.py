@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from altr.data.features.identity import fingerprint
 from altr.data.orientation import N_VIEWS
 from altr.paths import cache_dir
 
@@ -29,6 +30,7 @@ CACHE_FORMAT = "altr-features/1"
 INDEX_NAME = "index.json"
 ARRAY_NAME = "features.npy"
 DIGEST_NAME = "digest.txt"
+FINGERPRINT_NAME = "fingerprint.json"
 
 
 class FeatureStore(ABC):
@@ -58,14 +60,17 @@ class FeatureStore(ABC):
             return np.zeros((0, N_VIEWS, self.dim), dtype=np.float32)
         return np.stack([self._row(scan, vp) for vp in viewpoints])
 
-    def identity(self) -> dict[str, str]:
-        """What a run records of the features it read: the source's name and a sha256 of every
-        (scan, viewpoint) and its rows, so runs are compared only on the same features."""
+    def identity(self) -> dict[str, Any]:
+        """What a run records of the features it read: the source's name, a sha256 of every
+        (scan, viewpoint) and its rows, and their fingerprint (altr.data.features.identity), so
+        runs are compared only on the same features."""
         digest = hashlib.sha256()
         for scan, viewpoint in sorted(self.keys()):
             digest.update(f"{scan}/{viewpoint}".encode())
             digest.update(np.ascontiguousarray(self._row(scan, viewpoint), dtype=np.float32).tobytes())
-        return {"source": type(self).__name__, "digest": digest.hexdigest(), "word_source": ""}
+        rows = (([key], self._row(*key)[None]) for key in sorted(self.keys()))
+        return {"source": type(self).__name__, "digest": digest.hexdigest(), "word_source": "",
+                "fingerprint": fingerprint(rows, self.dim)}
 
 
 class MemmapFeatureStore(FeatureStore):
@@ -121,10 +126,27 @@ class MemmapFeatureStore(FeatureStore):
             pass  # a read-only cache: the digest is recomputed next time
         return value
 
-    def identity(self) -> dict[str, str]:
+    def fingerprint(self) -> dict[str, Any]:
+        """altr.data.features.identity.fingerprint of the cache, computed once and kept beside it."""
+        path = self.folder / FINGERPRINT_NAME
+        if path.is_file():
+            return json.loads(path.read_text(encoding="utf-8"))
+        keys = sorted(self._index, key=self._index.__getitem__)
+        chunks = ((keys[start : start + 1024], self.array[start : start + 1024])
+                  for start in range(0, len(self.array), 1024))
+        value = fingerprint(chunks, self.dim)
+        tmp = path.with_suffix(".tmp")
+        try:
+            tmp.write_text(json.dumps(value), encoding="utf-8")
+            tmp.replace(path)
+        except OSError:
+            pass  # a read-only cache: recomputed next time
+        return value
+
+    def identity(self) -> dict[str, Any]:
         """What a run records of the features it read (release.json's "features")."""
         return {"source": self.source, "digest": self.content_digest(),
-                "word_source": str(self.meta.get("word_source", ""))}
+                "word_source": str(self.meta.get("word_source", "")), "fingerprint": self.fingerprint()}
 
     def __repr__(self) -> str:
         return f"MemmapFeatureStore({self.source!r}, {len(self)} viewpoints, dim={self.dim}, {self.folder})"
