@@ -73,7 +73,7 @@ def add_common_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"{DATA_DIR_HELP} (default: %(default)s)")
     parser.add_argument("--scale", default=None, choices=tuple(PRESETS),
                         help="budget of every stage (default: 'default' on a generated world, "
-                             f"'{REAL_DATA_SCALE}' on other data: the whole paper in 2.5 hours on 2 cores)")
+                             f"'{REAL_DATA_SCALE}' on other data)")
     parser.add_argument("--features", type=features_argument, metavar="SOURCE[:PATH]",
                         help=f"{FEATURES_HELP}; every stage (default: each scale's own)")
     parser.add_argument("--seed", type=int, default=0)

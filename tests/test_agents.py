@@ -438,6 +438,8 @@ def test_a_release_evaluates_like_its_run_and_keeps_no_optimizer_state(sf_run, s
     assert record["config_digest"] == config_digest(json.loads((release / "config.json").read_text()))
     assert record["val_metrics"] == sf_run.val_metrics and "val_unseen/swapped_SR" in record["val_metrics"]
     assert "| [sf](sf/) | sf |" in (release.parent / "README.md").read_text()
+    environment = json.loads((sf_run.out_dir / "environment.json").read_text())
+    assert record["machine"] == {k: environment[k] for k in ("cpu", "cpu_count", "device", "torch_threads")}
     capsys.readouterr()
     for source in (sf_run.out_dir, release):
         assert main(["evaluate", str(source), "--split", "val_unseen", "--data-dir", str(smoke_data_dir),

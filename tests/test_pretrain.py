@@ -153,6 +153,7 @@ def test_a_release_warm_starts_an_agent_with_its_projections(smoke_run, smoke_da
     record = json.loads((out / "release.json").read_text())
     assert record["command"] == "python -m altr.pretrain ..." and record["val_auc"] == smoke_run.val_auc
     assert record["config"]["data_dir"] == "" and "optimizer" not in torch.load(out / "checkpoint.pt")
+    assert record["machine"]["cpu_count"] == json.loads((smoke_run.out_dir / "environment.json").read_text())["cpu_count"]
     assert weights_digest(load_pretrained(out).model) == weights_digest(load_pretrained(smoke_run.out_dir).model)
     from altr.agents.release import write_index
 

@@ -35,6 +35,7 @@ from altr.agents.trainer import CHECKPOINT_FORMAT, RESULT_NAME, results_file_nam
 from altr.data.features.identity import build_difference
 from altr.training import read_checkpoint
 from altr.training.checkpoint import state_digest
+from altr.training.provenance import machine_record
 
 RELEASE_NAME = "release.json"
 CONFIG_NAME = "config.json"
@@ -68,6 +69,7 @@ def release_run(run_dir: str | Path, out_dir: str | Path, command: str, *, weigh
     if result.get("features"):
         record["features"] = result["features"]
     record.update(curve_summary(result.get("evals", [])))
+    record.update(machine_record(run))
     (out / RELEASE_NAME).write_text(json.dumps(record, indent=1))
     if (run / CURVE_NAME).is_file():
         shutil.copyfile(run / CURVE_NAME, out / CURVE_NAME)

@@ -191,12 +191,12 @@ PRESETS: dict[str, dict[str, Any]] = {
     # The real R2R data on this project's 2-core CPU: the default towers and recipe on the
     # line-of-sight views (one global scale), with dropout 0.3 on them (unseen-house AUC is
     # limited by overfitting to the 61 training houses). 4,400 steps of 16 instructions = 5
-    # epochs of the 14,039 train instructions (wall times: docs/results/real-transfer/README.md).
+    # epochs of the 14,039 train instructions (wall times: docs/measured-times.md).
     "real": dict(text_hidden=64, text_out=128, visual_hidden=128, attn_dim=64, cross_dim=64,
                  batch_instructions=16, steps=4400, optimizer="adam", lr=3e-3, cosine=True,
                  balance_classes=True, checkpoint_every=500, log_every=25, feature_source="sight",
                  feature_norm="global", view_dropout=0.3),
-    # The same recipe for half an epoch (440 steps, about 4 minutes on an idle core): the
+    # The same recipe for half an epoch (440 steps): the
     # scale at which the tables' orderings are judged over 3 seeds on this machine (Tables 1
     # and 3 are 9 runs per seed).
     "real_quick": dict(text_hidden=64, text_out=128, visual_hidden=128, attn_dim=64, cross_dim=64,

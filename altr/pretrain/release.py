@@ -25,6 +25,7 @@ import torch
 
 from altr.pretrain.checkpoint import read_checkpoint
 from altr.training.checkpoint import state_digest
+from altr.training.provenance import machine_record
 
 RELEASE_NAME = "release.json"
 KEPT = ("format", "config", "model_config", "model", "vocab", "score_kind", "git_revision", "git", "step", "seed")
@@ -55,6 +56,7 @@ def release_pretraining(run_dir: str | Path, out_dir: str | Path, command: str) 
               "score_kind": result.get("score_kind"), "val_auc": result.get("val_auc"),
               "diagnostics": result.get("diagnostics"), "weights_digest": state_digest(state["model"]),
               "config": config, **({"features": state["features"]} if state.get("features") else {})}
+    record.update(machine_record(run))
     (out / RELEASE_NAME).write_text(json.dumps(record, indent=1))
     return out
 

@@ -103,3 +103,16 @@ def write_environment(path: Path, device: str, **extra: Any) -> dict[str, Any]:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(env, indent=2, sort_keys=True, default=str) + "\n")
     return env
+
+
+MACHINE_FIELDS = ("cpu", "cpu_count", "device", "torch_threads")
+
+
+def machine_record(run_dir: str | Path) -> dict[str, Any]:
+    """{"machine": the CPU, cores, device and thread count a run's environment.json names},
+    for a release to say where its wall time was measured; {} for a run without one."""
+    path = Path(run_dir) / ENVIRONMENT_NAME
+    if not path.is_file():
+        return {}
+    environment = json.loads(path.read_text())
+    return {"machine": {k: environment[k] for k in MACHINE_FIELDS if k in environment}}
