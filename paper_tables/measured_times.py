@@ -62,9 +62,9 @@ def build(results: Path = RESULTS) -> str:
              "timed while another shared the cores takes up to twice as long as one alone; the machine is named "
              "where the release recorded it.", "",
              "## By kind of run", "", "| kind | runs | median (min) | range (min) |", "|---|---|---|---|"]
-    for kind, minutes in sorted(kinds.items()):
-        lines.append(f"| {kind} | {len(minutes)} | {statistics.median(minutes):.0f} | "
-                     f"{min(minutes):.0f}-{max(minutes):.0f} |")
+    for kind, times in sorted(kinds.items()):
+        lines.append(f"| {kind} | {len(times)} | {statistics.median(times):.0f} | "
+                     f"{min(times):.0f}-{max(times):.0f} |")
     lines += ["", "## Every run", "", "| run | kind | minutes | trained at | machine | command |",
               "|---|---|---|---|---|---|"]
     for row in table:
