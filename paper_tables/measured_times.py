@@ -17,6 +17,7 @@ from typing import Any
 
 from altr.agents.release import short_revision
 from altr.paths import REPO_ROOT
+from paper_tables.generated import write_or_check
 
 RESULTS = REPO_ROOT / "docs" / "results"
 TARGET = REPO_ROOT / "docs" / "measured-times.md"
@@ -79,16 +80,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m paper_tables.measured_times", description=__doc__.split("\n\n")[0])
     parser.add_argument("--check", action="store_true", help="exit 1 when docs/measured-times.md is not current")
     args = parser.parse_args(argv)
-    text = build()
-    if args.check:
-        if not TARGET.is_file() or TARGET.read_text() != text:
-            print(f"{TARGET}: differs from the releases; rerun `python -m paper_tables.measured_times`", file=sys.stderr)
-            return 1
-        return 0
-    TARGET.write_text(text)
-    print(f"wrote {TARGET}")
-    return 0
-
+    return write_or_check(TARGET, build(), "python -m paper_tables.measured_times", check=args.check)
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from altr.paths import REPO_ROOT
+from paper_tables.generated import write_or_check
 
 RESULTS = REPO_ROOT / "docs" / "results"
 # What a clone carries under docs/results/ (tracked files), and the rule that keeps it there.
@@ -157,15 +158,7 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as err:
         print(f"error: {err}", file=sys.stderr)
         return 1
-    target = RESULTS / "README.md"
-    if args.check:
-        if not target.is_file() or target.read_text() != text:
-            print(f"{target}: not current; run `python -m paper_tables.results_index`", file=sys.stderr)
-            return 1
-        return 0
-    target.write_text(text)
-    print(f"wrote {target}")
-    return 0
+    return write_or_check(RESULTS / "README.md", text, "python -m paper_tables.results_index", check=args.check)
 
 
 if __name__ == "__main__":
