@@ -155,6 +155,27 @@ def status_lines(study: Study) -> list[str]:
     return lines
 
 
+def check_feature_build(study: Study) -> None:
+    """Refuse, before any training, to add a run on features other than those the study's
+    released runs read (altr.data.features.identity): the verdict would refuse to compare it,
+    after the run's half hour. The features are built here as a run would build them."""
+    from altr.agents.release import read_release
+    from altr.data import DataDir
+    from altr.data.features.identity import build_difference
+    from altr.data.locate import resolve_data_dir
+
+    recorded = [(path, f) for row in study.rows.values() for _, path in study.released(row)
+                if (f := read_release(path).get("features"))]
+    built: dict[str, dict] = {}
+    for path, features in recorded:
+        source = features["source"]
+        if source not in built:
+            built[source] = DataDir(resolve_data_dir(study.data)).features(source).identity()
+        if difference := build_difference(features, built[source]):
+            raise ValueError(f"{path.name}: this machine builds other {source!r} features than the study's runs read "
+                             f"({difference}); a run on them could not be compared with the released rows")
+
+
 def train_row(study: Study, name: str, seed: int, runs_dir: Path) -> Path:
     """Train seed `seed` of row `name` (resuming a run cut short) and release it."""
     if name not in study.rows:
@@ -167,6 +188,7 @@ def train_row(study: Study, name: str, seed: int, runs_dir: Path) -> Path:
         if not study.released(source) or study.released(source)[0][0] != source.seeds[0]:
             raise FileNotFoundError(f"row {name!r} warm-starts from {source.release_name(source.seeds[0])}, "
                                     "which is not released yet")
+    check_feature_build(study)
     run = Path(runs_dir) / row.release_name(seed)
     command = study.command(row, seed, run)
     subprocess.run(command, check=True)

@@ -87,6 +87,8 @@ def test_rows_built_on_other_features_are_not_compared(trained_study):
         path.write_text(json.dumps({**record, "features": {**features, "digest": "0" * 64, "fingerprint": moved}}))
         with pytest.raises(ValueError, match="read different features.*signed_sum differs"):
             write_verdict(trained_study)
+        with pytest.raises(ValueError, match="this machine builds other .* features than the study's runs read"):
+            study_cli.train_row(trained_study, "cold", 0, trained_study.folder / "never-trained")
     finally:
         path.write_text(original)
         write_verdict(trained_study)
