@@ -11,7 +11,9 @@ STAMP := $(ALTR_VENV)/.altr-requirements-$(REQ_HASH)
 
 .PHONY: setup develop run test test-rust test-python lint bench fuzz
 
-$(STAMP): requirements.txt
+# The stamp's name carries requirements.txt's hash, so it needs no prerequisite: a fresh clone
+# (whose requirements.txt is newer than any stamp) reuses the venv unless the pins changed.
+$(STAMP):
 	test -x $(PY) || python3 -m venv $(ALTR_VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -r requirements.txt
