@@ -80,3 +80,20 @@ def test_real_sight_features_are_one_build_whatever_the_blas_kernel_or_threads(r
                               capture_output=True, text=True, check=True)
         digests.add(done.stdout.strip().splitlines()[-1])
     assert len(digests) == 1, digests
+
+
+def test_a_cache_keeps_its_fingerprint_and_recomputes_one_of_another_format(rows, tmp_path):
+    import json
+
+    from altr.data.features.store import FINGERPRINT_NAME, CacheWriter
+
+    keys, array = rows
+    with CacheWriter(tmp_path / "cache", source="test") as writer:
+        writer.allocate(len(keys), array.shape[2])[:] = array
+        store = writer.commit(keys, {})
+    first = store.identity()["fingerprint"]
+    assert fingerprint_difference(first, _fingerprint(keys, array)) is None
+    kept = tmp_path / "cache" / FINGERPRINT_NAME
+    assert json.loads(kept.read_text()) == first
+    kept.write_text(json.dumps({**first, "format": "older", "sum": [0.0]}))
+    assert store.fingerprint() == first

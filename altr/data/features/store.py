@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from altr.data.features.identity import fingerprint
+from altr.data.features.identity import FINGERPRINT_FORMAT, fingerprint
 from altr.data.orientation import N_VIEWS
 from altr.paths import cache_dir
 
@@ -130,7 +130,9 @@ class MemmapFeatureStore(FeatureStore):
         """altr.data.features.identity.fingerprint of the cache, computed once and kept beside it."""
         path = self.folder / FINGERPRINT_NAME
         if path.is_file():
-            return json.loads(path.read_text(encoding="utf-8"))
+            kept = json.loads(path.read_text(encoding="utf-8"))
+            if kept.get("format") == FINGERPRINT_FORMAT:  # else made by an older rule: compute again
+                return kept
         keys = sorted(self._index, key=self._index.__getitem__)
         chunks = ((keys[start : start + 1024], self.array[start : start + 1024])
                   for start in range(0, len(self.array), 1024))
