@@ -77,8 +77,8 @@ class Study:
     rows: dict[str, Row]
     comparisons: list[Comparison]
     notes: list[str] = field(default_factory=list)
-    summary_marker: str = ""
-    selections: list[Selection] = field(default_factory=list)  # the docs/results.md markers its verdict's tables go between
+    summary_marker: str = ""  # the docs/results.md markers its verdict's tables go between
+    selections: list[Selection] = field(default_factory=list)
 
     def released(self, row: Row) -> list[tuple[int, Path]]:
         """(seed, release directory) of each released seed of `row`, in seed order."""
@@ -135,10 +135,12 @@ def load_study(folder: Path = DEFAULT_STUDY) -> Study:
         among = _strings(spec.get("among"), f"{path}: selection {k} among")
         if unknown := [n for n in among if n not in rows or rows[n].kind != "agent"]:
             raise ValueError(f"{path}: selection {k} chooses among {unknown}, which are not agent rows")
-        if spec.get("split", "val_seen") == "val_unseen":
+        split, metric = spec.get("split", "val_seen"), spec.get("metric", "SPL")
+        if split == "val_unseen":
             raise ValueError(f"{path}: selection {k} chooses on val_unseen, the split that judges: choose on val_seen")
-        selections.append(Selection(str(spec.get("name", f"selection {k}")), among, str(spec.get("split", "val_seen")),
-                                    str(spec.get("metric", "SPL"))))
+        if split != "val_seen" or metric not in ("SR", "SPL"):
+            raise ValueError(f"{path}: selection {k} chooses on {split} {metric}; a row records val_seen SR and SPL")
+        selections.append(Selection(str(spec.get("name", f"selection {k}")), among, split, metric))
     return Study(Path(folder), str(raw.get("title", Path(folder).name)), str(raw.get("data", "real")),
                  _strings(raw.get("agent_args", []), f"{path}: agent_args"),
                  _strings(raw.get("pretrain_args", []), f"{path}: pretrain_args"), rows, comparisons,

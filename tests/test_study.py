@@ -109,6 +109,11 @@ def test_a_manifest_that_names_a_missing_row_is_refused(tmp_path):
         "selections": [{"among": ["cold"], "split": "val_unseen"}]}))
     with pytest.raises(ValueError, match="chooses on val_unseen"):
         study_cli.load_study(tmp_path)
+    (tmp_path / "study.json").write_text(json.dumps({
+        "rows": {"cold": {"args": [], "seeds": [0]}},
+        "selections": [{"among": ["cold"], "metric": "spl"}]}))
+    with pytest.raises(ValueError, match="chooses on val_seen spl; a row records val_seen SR and SPL"):
+        study_cli.load_study(tmp_path)
 
 
 def test_the_committed_study_verdict_is_what_its_releases_give(real_data_dir):
