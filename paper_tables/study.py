@@ -12,7 +12,8 @@ the paper's row where there is one). Runs are released into the same folder as
 row's own), with `--data-dir` the manifest's data and `--out` a run directory under
 `--runs-dir`, resuming there if a run was cut short, then releases it; weights are kept for
 the first planned seed of a row only (the repository's weight budget, docs/results/README.md).
-A warm row names its pre-training row; its seeds warm-start from that row's first seed.
+A warm row names its pre-training row; its seeds warm-start from that row's first seed, or
+from the seed its `pretrained_seed` names (how a second pre-training seed enters the study).
 
 `verdict` pairs rows only when their releases read the same feature build (release.json's
 "features" digest): a comparison across builds is an error, not a number.
@@ -43,6 +44,7 @@ class Row:
     args: tuple[str, ...]
     seeds: tuple[int, ...]
     pretrained: str = ""  # the pre-training row a warm agent row starts from
+    pretrained_seed: int | None = None  # which of its seeds (None: its first)
 
     def release_name(self, seed: int) -> str:
         return f"{self.name}-seed{seed}"
@@ -93,9 +95,16 @@ class Study:
             base = [sys.executable, "-m", "altr.agents", "train", *self.agent_args, *row.args]
         base += ["--data-dir", self.data, "--seed", str(seed), "--out", str(out)]
         if row.pretrained:
-            source = self.rows[row.pretrained]
-            base += ["--pretrained", str(self.folder / source.release_name(source.seeds[0]))]
+            base += ["--pretrained", str(self.pretrained_release(row))]
         return base
+
+    def pretrained_seed(self, row: Row) -> int:
+        """The seed of the pre-training row that warm row `row` starts from."""
+        source = self.rows[row.pretrained]
+        return source.seeds[0] if row.pretrained_seed is None else row.pretrained_seed
+
+    def pretrained_release(self, row: Row) -> Path:
+        return self.folder / self.rows[row.pretrained].release_name(self.pretrained_seed(row))
 
 
 def _strings(value: Any, where: str) -> tuple[str, ...]:
@@ -118,11 +127,17 @@ def load_study(folder: Path = DEFAULT_STUDY) -> Study:
         seeds = spec.get("seeds")
         if not isinstance(seeds, list) or not seeds or not all(isinstance(s, int) for s in seeds):
             raise ValueError(f"{where}: seeds must be a non-empty list of integers")
+        pretrained_seed = spec.get("pretrained_seed")
+        if pretrained_seed is not None and (not isinstance(pretrained_seed, int) or "pretrained" not in spec):
+            raise ValueError(f"{where}: pretrained_seed must be an integer, beside the 'pretrained' row it picks from")
         rows[name] = Row(name, str(spec.get("label", name)), kind, _strings(spec.get("args", []), where),
-                         tuple(seeds), str(spec.get("pretrained", "")))
+                         tuple(seeds), str(spec.get("pretrained", "")), pretrained_seed)
     for row in rows.values():
         if row.pretrained and (row.pretrained not in rows or rows[row.pretrained].kind != "pretrain"):
             raise ValueError(f"{path}: row {row.name!r} warm-starts from {row.pretrained!r}, not a pre-training row")
+        if row.pretrained_seed is not None and row.pretrained_seed not in rows[row.pretrained].seeds:
+            raise ValueError(f"{path}: row {row.name!r} warm-starts from seed {row.pretrained_seed} of "
+                             f"{row.pretrained!r}, which plans seeds {list(rows[row.pretrained].seeds)}")
     comparisons = []
     for k, spec in enumerate(raw.get("comparisons", [])):
         for side in ("a", "b"):
@@ -185,11 +200,9 @@ def train_row(study: Study, name: str, seed: int, runs_dir: Path) -> Path:
     row = study.rows[name]
     if seed not in row.seeds:
         raise ValueError(f"row {name!r} plans seeds {list(row.seeds)}, not {seed}: add it to the manifest first")
-    if row.pretrained:
-        source = study.rows[row.pretrained]
-        if not study.released(source) or study.released(source)[0][0] != source.seeds[0]:
-            raise FileNotFoundError(f"row {name!r} warm-starts from {source.release_name(source.seeds[0])}, "
-                                    "which is not released yet")
+    if row.pretrained and not (study.pretrained_release(row) / "release.json").is_file():
+        raise FileNotFoundError(f"row {name!r} warm-starts from {study.pretrained_release(row).name}, "
+                                "which is not released yet")
     check_feature_build(study)
     run = Path(runs_dir) / row.release_name(seed)
     command = study.command(row, seed, run)

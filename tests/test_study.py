@@ -116,5 +116,22 @@ def test_a_manifest_that_names_a_missing_row_is_refused(tmp_path):
         study_cli.load_study(tmp_path)
 
 
+def test_a_warm_row_starts_from_the_pretraining_seed_it_names(tmp_path):
+    rows = {"pretrain": {"kind": "pretrain", "args": [], "seeds": [0, 1]},
+            "warm": {"pretrained": "pretrain", "args": [], "seeds": [0]},
+            "warm-p1": {"pretrained": "pretrain", "pretrained_seed": 1, "args": [], "seeds": [0]}}
+    (tmp_path / "study.json").write_text(json.dumps({"rows": rows}))
+    study = study_cli.load_study(tmp_path)
+    for name, source in (("warm", "pretrain-seed0"), ("warm-p1", "pretrain-seed1")):
+        command = study.command(study.rows[name], 0, tmp_path / "run")
+        assert command[command.index("--pretrained") + 1] == str(tmp_path / source)
+    with pytest.raises(FileNotFoundError, match="warm-starts from pretrain-seed1, which is not released yet"):
+        study_cli.train_row(study, "warm-p1", 0, tmp_path / "runs")
+    rows["warm-p1"]["pretrained_seed"] = 2
+    (tmp_path / "study.json").write_text(json.dumps({"rows": rows}))
+    with pytest.raises(ValueError, match="seed 2 of 'pretrain', which plans seeds \\[0, 1\\]"):
+        study_cli.load_study(tmp_path)
+
+
 def test_the_committed_study_verdict_is_what_its_releases_give(real_data_dir):
     assert study_cli.main(["verdict", "--check"]) == 0
