@@ -204,6 +204,12 @@ def outcome_figure(data: Any, ours: dict[str, dict[str, list[str]]], out: Path,
     return {"episodes": len(outcomes), "counts": counts, "examples": examples, "png": png}
 
 
+def outcome_rows(counts: dict[str, int]) -> list[dict[str, Any]]:
+    """The figure's table (COLUMNS): episodes and share of each outcome."""
+    total = sum(counts.values())
+    return [{"outcome": kind, "episodes": counts[kind], "share": 100.0 * counts[kind] / total} for kind in OUTCOMES]
+
+
 def run(options: TableOptions, cache: RunCache, n_examples: int = DEFAULT_EXAMPLES) -> TableResult:
     from altr.data import DataDir
 
@@ -212,8 +218,7 @@ def run(options: TableOptions, cache: RunCache, n_examples: int = DEFAULT_EXAMPL
     data = DataDir(options.data_dir)
     figure = outcome_figure(data, {"baseline": results_of(baseline), "altr": results_of(altr)}, options.out, n_examples)
     counts, examples, png = figure["counts"], figure["examples"], figure["png"]
-    rows = [{"outcome": kind, "episodes": counts[kind], "share": 100.0 * counts[kind] / figure["episodes"]}
-            for kind in OUTCOMES]
+    rows = outcome_rows(counts)
     margin = float(counts["ALTR only"] - counts["baseline only"])
     check = OrderingCheck(claim="ALTR reaches goals the baseline misses more often than the reverse",
                           split=SPLIT, paper_holds=True, ours_holds=margin > 0, paper_margin=float("nan"),
@@ -257,6 +262,8 @@ def released_main(argv: Sequence[str]) -> dict[str, Any]:
             parser.error(f"{path}: no {SPLIT} results file")
         ours[name] = load_results(path)
     figure = outcome_figure(DataDir(resolve_data_dir(args.data_dir)), ours, args.out, args.examples)
+    # The counts of the figure's title, as the table writes them (paper_tables.redraw reads them)
+    write_csv(args.out / f"{NAME}.csv", COLUMNS, outcome_rows(figure["counts"]))
     print(f"{figure['episodes']} {SPLIT} episodes: " + ", ".join(f"{k} {v}" for k, v in figure["counts"].items()))
     print(f"wrote {figure['png']}")
     return figure
