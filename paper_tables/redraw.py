@@ -19,11 +19,13 @@ from __future__ import annotations
 
 import argparse
 import csv
+import functools
 import json
 import sys
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -58,10 +60,16 @@ def redraw_figure3(folder: Path, out: Path) -> Path:
     return figure3_alignment.plot_alignment(figure3_panels(folder), out / f"{figure3_alignment.NAME}.png")
 
 
-def redraw_figure4(folder: Path, out: Path, data_dir: str) -> Path:
+@functools.cache
+def world_of(data_dir: str) -> Any:
+    """The graphs of `data_dir`, read once however many folders are drawn on them."""
     from altr.data import DataDir
     from altr.data.locate import resolve_data_dir
 
+    return DataDir(resolve_data_dir(data_dir)).world
+
+
+def redraw_figure4(folder: Path, out: Path, data_dir: str) -> Path:
     name = figure4_trajectories.NAME
     examples_path, counts_path = folder / f"{name}_examples.json", folder / f"{name}.csv"
     for path in (examples_path, counts_path):
@@ -72,8 +80,7 @@ def redraw_figure4(folder: Path, out: Path, data_dir: str) -> Path:
         counts = {row["outcome"]: int(row["episodes"]) for row in csv.DictReader(handle)}
     if unknown := sorted(set(figure4_trajectories.OUTCOMES) ^ set(counts)):
         raise ValueError(f"{counts_path}: outcomes {unknown} do not match {figure4_trajectories.OUTCOMES}")
-    world = DataDir(resolve_data_dir(data_dir)).world
-    return figure4_trajectories.plot(world, examples, out / f"{name}.png", counts)
+    return figure4_trajectories.plot(world_of(data_dir), examples, out / f"{name}.png", counts)
 
 
 def folder_data_dir(figure_folder: Path, default: str) -> str:
@@ -88,6 +95,8 @@ def pixel_difference(a: Path, b: Path) -> float:
     """Mean absolute difference of two PNGs' pixels; infinity when their sizes differ."""
     import matplotlib.image
 
+    if a.read_bytes() == b.read_bytes():  # the usual case, without decoding either
+        return 0.0
     first, second = matplotlib.image.imread(a), matplotlib.image.imread(b)
     if first.shape != second.shape:
         return float("inf")
