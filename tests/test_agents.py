@@ -28,6 +28,7 @@ from altr.models import (
     VisualEncoderConfig,
     save_encoders,
 )
+from altr.models.sizes import SCALE_SIZES
 from altr.training import Distributed, read_checkpoint, weights_digest
 
 
@@ -200,16 +201,20 @@ def test_resume_is_bit_exact(agent, smoke_data_dir, tmp_path, monkeypatch):
         assert any(h["pg_fraction"] > 0 for h in whole.history)
 
 
-def fake_encoders(smoke_data_dir, directory, feature_dim=None, move_input="previous"):
+def fake_encoders(smoke_data_dir, directory, feature_dim=None, move_input="previous", **sizes):
+    """Randomly initialised towers saved as a pre-training's encoders/, at the smoke scale's
+    sizes (altr.models.sizes) unless `sizes` (EncoderSizes names) say otherwise."""
     data = DataDir(smoke_data_dir)
     vocab = data.vocab()
     dim = feature_dim or data.features("objects").dim
+    size = {**SCALE_SIZES["smoke"], **sizes}
     gen = torch.Generator().manual_seed(7)
-    language = LanguageEncoder(LanguageEncoderConfig(vocab_size=len(vocab), embed_dim=300, hidden=16, layers=1,
-                                                     out_dim=24), generator=gen)
+    language = LanguageEncoder(LanguageEncoderConfig(vocab_size=len(vocab), embed_dim=300, hidden=size["text_hidden"],
+                                                     layers=size["text_layers"], out_dim=size["text_out"]), generator=gen)
     from altr.data import view_orientations
 
-    visual = VisualEncoder(VisualEncoderConfig(feature_dim=dim, hidden=20, layers=1, attn_dim=8, move_dim=4),
+    visual = VisualEncoder(VisualEncoderConfig(feature_dim=dim, hidden=size["visual_hidden"], layers=size["visual_layers"],
+                                               attn_dim=size["attn_dim"], move_dim=4),
                            view_orientations(), generator=gen)
     save_encoders(language, visual, list(vocab.tokens), directory / "encoders", feature_source="objects",
                   move_input=move_input)
@@ -228,7 +233,7 @@ def test_warm_start_loads_the_pretrained_encoders(warm, smoke_data_dir, tmp_path
     assert same_language == (warm in ("language", "both")) and same_visual == (warm in ("visual", "both"))
     lrs = sorted(g["lr"] for g in task.optimizer.param_groups)
     assert lrs == [cfg.lr_pretrained, cfg.lr]
-    task.train_step()  # the mixed-size navigator runs
+    task.train_step()  # the warm-started navigator trains
 
 
 def test_warm_start_refuses_mismatched_encoders(smoke_data_dir, tmp_path):
@@ -251,6 +256,33 @@ def test_warm_start_refuses_an_encoder_pretrained_with_another_move_input(smoke_
     ok = smoke_cfg(smoke_data_dir, tmp_path / "ok", warm_start="visual", pretrained=str(tmp_path / "pre"),
                    move_input="next")
     AgentTask(ok, Distributed("cpu")).build(None)
+
+
+@pytest.mark.parametrize(("warm", "sizes", "named"), [("language", dict(text_layers=2), "text_layers: this config's 1, "
+                                                                     "the pre-trained encoder's 2"),
+                                                        ("visual", dict(attn_dim=16), "attn_dim: this config's 32"),
+                                                        ("both", dict(text_out=48, visual_hidden=80),
+                                                         "text_out: this config's 64, the pre-trained encoder's 48; "
+                                                         "visual_hidden: this config's 64")])
+def test_warm_start_refuses_encoders_of_other_sizes_naming_the_field(warm, sizes, named, smoke_data_dir, tmp_path):
+    fake_encoders(smoke_data_dir, tmp_path / "pre", **sizes)
+    cfg = smoke_cfg(smoke_data_dir, tmp_path / "run", warm_start=warm, pretrained=str(tmp_path / "pre"))
+    with pytest.raises(ValueError, match=f"other sizes than this agent \\({named}"):
+        AgentTask(cfg, Distributed("cpu")).build(None)
+    if warm != "both":  # the tower that is not warm-started is the agent's own: its sizes are free
+        other = "visual" if warm == "language" else "language"
+        AgentTask(smoke_cfg(smoke_data_dir, tmp_path / "ok", warm_start=other, pretrained=str(tmp_path / "pre")),
+                  Distributed("cpu")).build(None)
+
+
+def test_agent_and_pretraining_presets_share_the_encoder_sizes():
+    from altr.models.sizes import ENCODER_FIELDS
+    from altr.pretrain.config import PretrainConfig
+
+    for scale in SCALE_SIZES:
+        agent, pretraining = AgentConfig.preset(scale), PretrainConfig.preset(scale)
+        assert [getattr(agent, f) for f in ENCODER_FIELDS] == [getattr(pretraining, f) for f in ENCODER_FIELDS], scale
+        assert agent.embed_dim == pretraining.embed_dim, scale
 
 
 def test_agent_and_pretraining_presets_share_the_move_input():

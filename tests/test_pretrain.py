@@ -47,7 +47,7 @@ def test_smoke_preset_learns_to_align(smoke_run, smoke_data_dir):
     # The easy split: train positives against path substitutions (PS, the easiest kind).
     easy = evaluate_checkpoint(smoke_run.checkpoint, smoke_data_dir, "train", negatives=("ps",), max_instructions=120)
     assert easy > 0.9, easy
-    # The paper's protocol (PR + RW) on held-out pairs: above chance after 300 steps on 150 paths.
+    # The paper's protocol (PR + RW) on held-out pairs: above chance after the smoke preset's 200 steps.
     assert smoke_run.val_auc["val_seen"] > 0.55 and smoke_run.val_auc["val_unseen"] > 0.55, smoke_run.val_auc
     first, last = smoke_run.history[0], smoke_run.history[-1]
     assert last["loss"] < first["loss"]

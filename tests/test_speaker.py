@@ -44,7 +44,7 @@ def smoke(smoke_data_dir):
 
 
 def tiny_speaker(vocab_size: int, feature_dim: int, seed: int = 0, hidden: int = 16) -> Speaker:
-    cfg = SpeakerModelConfig(vocab_size=vocab_size, feature_dim=feature_dim, embed_dim=8, hidden=hidden,
+    cfg = SpeakerModelConfig(vocab_size=vocab_size, feature_dim=feature_dim, embed_dim=8, hidden=hidden, encoder_layers=1,
                              attn_dim=8, dropout=0.0)
     return Speaker(cfg, view_orientations(), generator=torch.Generator().manual_seed(seed)).eval()
 
@@ -162,7 +162,7 @@ def test_wide_beam_finds_the_exhaustive_optimum(smoke):
     """A 6-word vocabulary (3 choosable words and <EOS>) and 4 ids at most: a beam of 108 (every
     one-word extension of the 27 longest live prefixes) is exhaustive search."""
     data, inputs = smoke
-    cfg = SpeakerModelConfig(vocab_size=6, feature_dim=inputs.table.dim, embed_dim=8, hidden=16, attn_dim=8,
+    cfg = SpeakerModelConfig(vocab_size=6, feature_dim=inputs.table.dim, embed_dim=8, hidden=16, encoder_layers=1, attn_dim=8,
                              dropout=0.0)
     model = Speaker(cfg, view_orientations(), generator=torch.Generator().manual_seed(5)).eval()
     with torch.no_grad():

@@ -61,9 +61,11 @@ Choices the paper leaves open (Sec. 5.2 / 6.1), stated once here:
     (`relative_lr`: each warm tensor's rate scaled by its norm over its fresh init's).
   `frozen_encoder_steps` also serves the frozen-encoder probe: the encoders (pre-trained or
   randomly initialised) stay frozen for the whole run and only the navigator's layers learn.
-- When an encoder is warm-started its sizes (and, for the visual encoder, its feature
-  normalisation, move input and view dropout) come from the pre-training run's encoders.json,
-  not from this config; the vocabulary too, for the language encoder. `warm_view_dropout="agent"`
+- The towers' sizes (altr.models.sizes.EncoderSizes, one table per scale shared with
+  pre-training) must equal a warm-started encoder's, as its encoders.json records them: a
+  mismatch is an error naming the field, so a config records the sizes that were trained.
+  For the visual encoder its feature normalisation, move input and view dropout come from the
+  pre-training run's encoders.json, for the language encoder its vocabulary. `warm_view_dropout="agent"`
   gives the warm-started visual encoder this config's `view_dropout` instead.
 
 Presets: "paper" has the paper's sizes and optimisers (batch size and steps are ours).
@@ -78,6 +80,7 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from altr.agents.plasticity import WARM_INITS
+from altr.models.sizes import SCALE_SIZES, EncoderSizes
 from altr.training.config import RunConfig
 
 AGENTS = ("sf", "rcm")
@@ -92,7 +95,7 @@ WARM_VIEW_DROPOUTS = ("pretraining", "agent")
 
 
 @dataclass
-class AgentConfig(RunConfig):
+class AgentConfig(EncoderSizes, RunConfig):
     agent: str = "rcm"
     warm_start: str = "none"
     pretrained: str = ""  # a pre-training run directory (its encoders/) or an encoders directory
@@ -120,13 +123,8 @@ class AgentConfig(RunConfig):
     # once each). The mixture's share of human instructions: train once beside the 160 k
     # augmented pairs is 8% of every batch; (10, 1) makes it 47%.
     train_data_repeats: tuple[int, ...] = ()
-    # Model sizes (ignored for warm-started encoders, see the module docstring)
-    text_hidden: int = 256
-    text_layers: int = 2
-    text_out: int = 512
-    visual_hidden: int = 512
-    visual_layers: int = 2
-    attn_dim: int = 128
+    # Model sizes: the towers' (text_hidden ... attn_dim) come from EncoderSizes (altr.models.sizes),
+    # shared with pre-training; a warm-started tower must have them (see the module docstring).
     move_input: str = "previous"
     proj_dim: int = 128
     value_hidden: int = 128
@@ -271,13 +269,12 @@ def recipe_fields(recipe: str, lr: float, steps: int) -> dict[str, Any]:
     return recipes[recipe]
 
 
-_SMALL = dict(embed_dim=300, text_hidden=64, text_layers=1, text_out=64, visual_hidden=64, visual_layers=1,
-              attn_dim=32, proj_dim=32, value_hidden=32, optimizer="adam", lr=3e-3, lr_pretrained=3e-4,
+_SMALL = dict(embed_dim=300, proj_dim=32, value_hidden=32, optimizer="adam", lr=3e-3, lr_pretrained=3e-4,
               lr_decay_every=0)
 
 PRESETS: dict[str, dict[str, Any]] = {
     # Seconds on one CPU core: tiny towers, a short run, few validation instructions.
-    "smoke": dict(_SMALL, batch_size=16, steps=60, max_steps=10, checkpoint_every=30, log_every=10,
+    "smoke": dict(_SMALL, **SCALE_SIZES["smoke"], batch_size=16, steps=60, max_steps=10, checkpoint_every=30, log_every=10,
                   val_max_instructions=60, bc_warmup_steps=30, bc_k0=3.0, bc_k_decay=0.95),
     # One table row on the embedded default world in a few CPU minutes. 500 steps, 100 of them
     # behaviour cloning: 130-160 s an RCM run and 220-240 s a Speaker-Follower run, two at a
@@ -286,8 +283,7 @@ PRESETS: dict[str, dict[str, Any]] = {
     # on the same slow machine). RCM then ends at val-unseen SR 20.6 (23.6 at 1,000 steps).
     # K decays by 0.999 per PG batch (K is still 3 at the end): with 0.99 RCM turned pure
     # policy gradient by step ~600 of 1,000 and collapsed to val-unseen SR 5.6 (random 2.2).
-    "default": dict(_SMALL, text_hidden=64, text_layers=2, text_out=128, visual_hidden=128, visual_layers=2,
-                    attn_dim=64, proj_dim=64, batch_size=32, steps=500, checkpoint_every=250, log_every=25,
+    "default": dict(_SMALL, **SCALE_SIZES["default"], proj_dim=64, batch_size=32, steps=500, checkpoint_every=250, log_every=25,
                     bc_warmup_steps=100, bc_k_decay=0.999),
     # The real data on one CPU core per run: the sizes of pre-training's "real" preset (so its
     # encoders warm-start), line-of-sight features (one global scale), view dropout 0.1, 3,000
@@ -300,19 +296,17 @@ PRESETS: dict[str, dict[str, Any]] = {
     # of each split (curve_instructions). Chosen on val seen at seed 0 (docs/results/real-agents-line-of-sight/): RCM val
     # seen SR 48.6 with the decay against 45.9 without it and 45.8 for imitation alone; 22 min
     # a run with the other core busy.
-    "real": dict(_SMALL, text_hidden=64, text_layers=2, text_out=128, visual_hidden=128, visual_layers=2,
-                 attn_dim=64, proj_dim=64, batch_size=32, steps=3000, checkpoint_every=500, log_every=50,
+    "real": dict(_SMALL, **SCALE_SIZES["real"], proj_dim=64, batch_size=32, steps=3000, checkpoint_every=500, log_every=50,
                  eval_every=250, curve_instructions=500, feature_source="sight", feature_norm="global", view_dropout=0.1,
                  bc_warmup_steps=500, rcm_rule="mixed", lr=1e-3, lr_pretrained=1e-4, lr_decay_every=1000),
     # The same recipe for 1,000 steps (about 2 epochs), so that every table of the paper fits
     # one `altr.reproduce --data-dir real --jobs 2` (scale real_quick) on this 2-core machine.
     # Behaviour cloning (teacher forcing for SF) for a fifth of the run.
-    "real_quick": dict(_SMALL, text_hidden=64, text_layers=2, text_out=128, visual_hidden=128, visual_layers=2,
-                       attn_dim=64, proj_dim=64, batch_size=32, steps=1000, checkpoint_every=500, log_every=50,
+    "real_quick": dict(_SMALL, **SCALE_SIZES["real_quick"], proj_dim=64, batch_size=32, steps=1000, checkpoint_every=500, log_every=50,
                        eval_every=500, feature_source="sight", feature_norm="global", view_dropout=0.1,
                        bc_warmup_steps=200, rcm_rule="mixed", lr=1e-3, lr_pretrained=1e-4),
     # The paper's sizes and optimisers (Sec. 6.1); batch size and step count are ours.
-    "paper": dict(batch_size=64, steps=1_000_000, lr=1e-4, lr_pretrained=1e-5, lr_decay=0.5,
+    "paper": dict(**SCALE_SIZES["paper"], batch_size=64, steps=1_000_000, lr=1e-4, lr_pretrained=1e-5, lr_decay=0.5,
                   lr_decay_every=200_000, checkpoint_every=5000, log_every=100, feature_source="sight",
                   feature_norm="global", bc_warmup_steps=10_000, rcm_rule="mixed"),
 }

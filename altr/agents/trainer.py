@@ -33,6 +33,7 @@ from altr.agents.warm_start import encoder_parameters, load_projections
 from altr.data.features.identity import build_difference
 from altr.data.orientation import MOVE_DIM
 from altr.models import LanguageEncoderConfig, VisualEncoderConfig, load_encoders
+from altr.models.sizes import language_sizes, size_mismatches, visual_sizes
 from altr.training import Distributed, TrainingTask, train_config
 from altr.training.inputs import EpochBatches, normalise_visual_features
 
@@ -102,6 +103,17 @@ def navigator_with(cfg: AgentConfig, lang: LanguageEncoderConfig, vis: VisualEnc
     ncfg = NavigatorConfig(language=lang, visual=vis, proj_dim=cfg.proj_dim, value_hidden=cfg.value_hidden,
                            updates_first=cfg.move_input != "next")
     return Navigator(ncfg, orientations, generator=torch.Generator().manual_seed(cfg.seed), word_vectors=word_vectors)
+
+
+def check_warm_sizes(cfg: AgentConfig, warm: Any) -> None:
+    """Refuse a warm start whose pre-trained towers have other sizes than `cfg` sets (one
+    declaration, altr.models.sizes): the run's config then records the sizes it trained."""
+    found = {**(language_sizes(warm.language.cfg) if cfg.warm_language() else {}),
+             **(visual_sizes(warm.visual.cfg) if cfg.warm_visual() else {})}
+    if mismatches := size_mismatches(cfg, found):
+        raise ValueError(f"{cfg.pretrained}: the pre-trained encoders have other sizes than this agent "
+                         f"({'; '.join(mismatches)}): pre-train at the agent's scale, or set the agent's sizes "
+                         "to the pre-training's (--set NAME=VALUE)")
 
 
 @dataclass
@@ -231,6 +243,8 @@ class AgentTask(EpochBatches, TrainingTask):
                 vectors = data.word_vectors(vocab, dim=cfg.embed_dim)[0]
             except FileNotFoundError:
                 vectors = None  # no GloVe in this data dir: random embeddings (seeded)
+        if warm is not None:
+            check_warm_sizes(cfg, warm)
         model = build_navigator(cfg, len(vocab), table.dim, orientations, vectors)
         if warm is not None:
             lang = warm.language.cfg if cfg.warm_language() else model.cfg.language

@@ -34,10 +34,11 @@ from altr.models.visual import VisualEncoder, VisualEncoderConfig
 class SpeakerModelConfig:
     vocab_size: int
     feature_dim: int  # D, the image feature size before the 4 orientation values
+    # The sizes, declared by SpeakerConfig (its presets) and given here by the trainer
+    hidden: int
+    encoder_layers: int
+    attn_dim: int
     embed_dim: int = 300
-    hidden: int = 512
-    encoder_layers: int = 1
-    attn_dim: int = 128
     dropout: float = 0.5
     view_dropout: float = 0.0
     pad_id: int = 0

@@ -1,0 +1,57 @@
+"""The two towers' sizes (the language and the visual encoder), declared once for pre-training
+and the agents: an agent warm-starts a pre-trained tower only when its sizes are the
+pre-training's, field for field (altr.agents.trainer refuses otherwise, naming the field).
+
+`EncoderSizes` holds the fields, with the paper's sizes as defaults (Sec. 6.1); both
+`PretrainConfig` and `AgentConfig` inherit them. `SCALE_SIZES` gives each scale preset's
+sizes, read by both presets, so the smoke, default and real presets of the two trainers cannot
+drift apart. The speaker is not a tower (it shares no weights with them) and keeps its own
+sizes (altr.speaker.config).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+
+@dataclass
+class EncoderSizes:
+    text_hidden: int = 256  # language LSTM state, per direction
+    text_layers: int = 2
+    text_out: int = 512  # H^X: the language tower's output
+    visual_hidden: int = 512  # visual LSTM state (H^V)
+    visual_layers: int = 2
+    attn_dim: int = 128  # the visual tower's view attention
+
+
+ENCODER_FIELDS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(EncoderSizes))
+
+# Small towers for the CPU presets: "smoke" runs in seconds, the others fit one CPU core per
+# run on the real data (its runs warm-start at these sizes, docs/measured-times.md).
+_CPU = dict(text_hidden=64, text_layers=2, text_out=128, visual_hidden=128, visual_layers=2, attn_dim=64)
+SCALE_SIZES: dict[str, dict[str, Any]] = {
+    "smoke": dict(text_hidden=64, text_layers=1, text_out=64, visual_hidden=64, visual_layers=1, attn_dim=32),
+    "default": _CPU,
+    "real": _CPU,
+    "real_quick": _CPU,
+    "paper": {},  # the defaults
+}
+
+
+def size_mismatches(config: Any, found: dict[str, int]) -> list[str]:
+    """One 'field: this config's X, the pre-trained encoder's Y' per size of `found` (by
+    EncoderSizes name, as language_sizes / visual_sizes give them) that `config` sets otherwise."""
+    return [f"{name}: this config's {getattr(config, name)}, the pre-trained encoder's {value}"
+            for name, value in found.items() if getattr(config, name) != value]
+
+
+def language_sizes(cfg: Any) -> dict[str, int]:
+    """A language tower's sizes (altr.models.language.LanguageEncoderConfig) by EncoderSizes name."""
+    return {"embed_dim": cfg.embed_dim, "text_hidden": cfg.hidden, "text_layers": cfg.layers, "text_out": cfg.out_dim}
+
+
+def visual_sizes(cfg: Any) -> dict[str, int]:
+    """A visual tower's sizes (altr.models.visual.VisualEncoderConfig) by EncoderSizes name."""
+    return {"visual_hidden": cfg.hidden, "visual_layers": cfg.layers, "attn_dim": cfg.attn_dim}
