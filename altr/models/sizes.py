@@ -28,8 +28,8 @@ class EncoderSizes:
 
 ENCODER_FIELDS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(EncoderSizes))
 
-# Small towers for the CPU presets: "smoke" runs in seconds, the others fit one CPU core per
-# run on the real data (its runs warm-start at these sizes, docs/measured-times.md).
+# Small towers for the CPU presets: "smoke" trains in seconds; "default", "real" and
+# "real_quick" fit one CPU core per run on the real data (wall times: docs/measured-times.md).
 _CPU = dict(text_hidden=64, text_layers=2, text_out=128, visual_hidden=128, visual_layers=2, attn_dim=64)
 SCALE_SIZES: dict[str, dict[str, Any]] = {
     "smoke": dict(text_hidden=64, text_layers=1, text_out=64, visual_hidden=64, visual_layers=1, attn_dim=32),
