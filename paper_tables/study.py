@@ -98,13 +98,10 @@ class Study:
             base += ["--pretrained", str(self.pretrained_release(row))]
         return base
 
-    def pretrained_seed(self, row: Row) -> int:
-        """The seed of the pre-training row that warm row `row` starts from."""
-        source = self.rows[row.pretrained]
-        return source.seeds[0] if row.pretrained_seed is None else row.pretrained_seed
-
     def pretrained_release(self, row: Row) -> Path:
-        return self.folder / self.rows[row.pretrained].release_name(self.pretrained_seed(row))
+        """The release warm row `row` starts from: its pre-training row's `pretrained_seed`, else first seed."""
+        source = self.rows[row.pretrained]
+        return self.folder / source.release_name(source.seeds[0] if row.pretrained_seed is None else row.pretrained_seed)
 
 
 def _strings(value: Any, where: str) -> tuple[str, ...]:

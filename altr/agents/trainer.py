@@ -31,9 +31,8 @@ from altr.agents.navigator import Navigator, NavigatorConfig
 from altr.agents.rollout import Rollout, rollout
 from altr.agents.warm_start import encoder_parameters, load_projections
 from altr.data.features.identity import build_difference
-from altr.data.orientation import MOVE_DIM
 from altr.models import LanguageEncoderConfig, VisualEncoderConfig, load_encoders
-from altr.models.sizes import language_sizes, size_mismatches, visual_sizes
+from altr.models.sizes import language_sizes, size_mismatches, tower_configs, visual_sizes
 from altr.training import Distributed, TrainingTask, train_config
 from altr.training.inputs import EpochBatches, normalise_visual_features
 
@@ -90,11 +89,7 @@ def rcm_phase(cfg: AgentConfig, step: int, pg_done: int, bc_since_pg: int) -> st
 
 def build_navigator(cfg: AgentConfig, vocab_size: int, feature_dim: int, orientations: np.ndarray,
                     word_vectors: np.ndarray | None) -> Navigator:
-    lang = LanguageEncoderConfig(vocab_size=vocab_size, embed_dim=cfg.embed_dim, hidden=cfg.text_hidden,
-                                 layers=cfg.text_layers, out_dim=cfg.text_out)
-    vis = VisualEncoderConfig(feature_dim=feature_dim, hidden=cfg.visual_hidden, layers=cfg.visual_layers,
-                              attn_dim=cfg.attn_dim, move_dim=0 if cfg.move_input == "none" else MOVE_DIM,
-                              view_dropout=cfg.view_dropout)
+    lang, vis = tower_configs(cfg, vocab_size, feature_dim)
     return navigator_with(cfg, lang, vis, orientations, word_vectors)
 
 

@@ -47,6 +47,22 @@ def size_mismatches(config: Any, found: dict[str, int]) -> list[str]:
             for name, value in found.items() if getattr(config, name) != value]
 
 
+def tower_configs(cfg: Any, vocab_size: int, feature_dim: int) -> tuple[Any, Any]:
+    """The language and visual tower configs that `cfg` (a PretrainConfig or an AgentConfig:
+    EncoderSizes with embed_dim, move_input and view_dropout) builds; language_sizes and
+    visual_sizes read the sizes back."""
+    from altr.data.orientation import MOVE_DIM
+    from altr.models.language import LanguageEncoderConfig
+    from altr.models.visual import VisualEncoderConfig
+
+    language = LanguageEncoderConfig(vocab_size=vocab_size, embed_dim=cfg.embed_dim, hidden=cfg.text_hidden,
+                                     layers=cfg.text_layers, out_dim=cfg.text_out)
+    visual = VisualEncoderConfig(feature_dim=feature_dim, hidden=cfg.visual_hidden, layers=cfg.visual_layers,
+                                 attn_dim=cfg.attn_dim, move_dim=0 if cfg.move_input == "none" else MOVE_DIM,
+                                 view_dropout=cfg.view_dropout)
+    return language, visual
+
+
 def language_sizes(cfg: Any) -> dict[str, int]:
     """A language tower's sizes (altr.models.language.LanguageEncoderConfig) by EncoderSizes name."""
     return {"embed_dim": cfg.embed_dim, "text_hidden": cfg.hidden, "text_layers": cfg.layers, "text_out": cfg.out_dim}

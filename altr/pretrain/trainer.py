@@ -33,17 +33,16 @@ from typing import Any
 import numpy as np
 import torch
 
-from altr.data.orientation import MOVE_DIM, PathGeometry
+from altr.data.orientation import PathGeometry
 from altr.models import (
-    LanguageEncoderConfig,
     TwoTowerConfig,
     TwoTowerModel,
-    VisualEncoderConfig,
     alignment_loss,
     combined_loss,
     info_nce,
     save_encoders,
 )
+from altr.models.sizes import tower_configs
 from altr.pretrain.batches import PairBatch, collate, mine_groups
 from altr.pretrain.checkpoint import CHECKPOINT_FORMAT, CHECKPOINT_NAME
 from altr.pretrain.config import PretrainConfig
@@ -91,14 +90,10 @@ class TrainResult:
 
 
 def model_config(cfg: PretrainConfig, vocab_size: int, feature_dim: int) -> TwoTowerConfig:
+    language, visual = tower_configs(cfg, vocab_size, feature_dim)
     return TwoTowerConfig(
-        language=LanguageEncoderConfig(vocab_size=vocab_size, embed_dim=cfg.embed_dim, hidden=cfg.text_hidden,
-                                       layers=cfg.text_layers, out_dim=cfg.text_out),
-        visual=VisualEncoderConfig(feature_dim=feature_dim, hidden=cfg.visual_hidden, layers=cfg.visual_layers,
-                                   attn_dim=cfg.attn_dim, move_dim=0 if cfg.move_input == "none" else MOVE_DIM,
-                                   view_dropout=cfg.view_dropout),
-        cross_dim=cfg.cross_dim, nvs_ks=cfg.nvs_ks, cosine=cfg.cosine, temperature=cfg.temperature,
-        nvs_target=cfg.nvs_target,
+        language=language, visual=visual, cross_dim=cfg.cross_dim, nvs_ks=cfg.nvs_ks, cosine=cfg.cosine,
+        temperature=cfg.temperature, nvs_target=cfg.nvs_target,
     )
 
 
