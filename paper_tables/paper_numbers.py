@@ -7,7 +7,9 @@ AUC and SR/SPL are percentages, PL and NE metres, exactly as printed in the pape
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from types import MappingProxyType
+from typing import Any
 
 # Table 1: CMA training on each combination of negative-mining strategies, evaluated on
 # validation pairs whose negatives are PR and RW only. The paper prints a single AUC column;
@@ -133,3 +135,19 @@ FIGURE3_CLAIM = (
     "all-negatives CMA model: visible diagonal alignment; PS-only model: no clear alignment "
     "(except maybe towards the end of the sequences)"
 )
+
+
+def paper_row(reference: Mapping[str, Any]) -> Mapping[str, Any]:
+    """The paper's row that a study manifest names: {"table": 5, "agent": "rcm" or
+    "speaker_follower", "cma": bool, "nvs": bool} (by pre-training task) or {"table": 6,
+    "image": bool, "language": bool} (RCM, by warm-started encoder)."""
+    fields = {5: ("agent", "cma", "nvs"), 6: ("image", "language")}
+    table = reference.get("table")
+    if table not in fields or set(reference) != {"table", *fields[table]}:
+        wanted = " or ".join(f"table {t} with {', '.join(names)}" for t, names in fields.items())
+        raise ValueError(f"paper reference {dict(reference)!r}: expected {wanted}")
+    key = tuple(reference[name] for name in fields[table])
+    rows = TABLE5_TASK_ABLATION if table == 5 else TABLE6_ENCODER_ABLATION
+    if key not in rows:
+        raise ValueError(f"paper reference {dict(reference)!r}: Table {table} has no such row (rows: {list(rows)})")
+    return rows[key]

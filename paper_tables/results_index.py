@@ -50,7 +50,10 @@ ENTRIES: dict[str, Entry] = {
     "real-transfer": Entry(
         "The transfer test on the line-of-sight agents: real-scale CMA+NVS and CMA pre-training on the same views, "
         "RCM warm-started from CMA+NVS under the warm-start recipes, over seeds, and the paired verdicts "
-        "(VERDICT.md, from `python -m paper_tables.transfer_verdict`).",
+        "(VERDICT.md, from `python -m paper_tables.transfer_verdict`). The rows (each with the paper's row of the "
+        "same setting), seeds and comparisons are declared in study.json; the cold rows are the releases of "
+        "real-agents-line-of-sight. Its views named objects with the trainval vocabulary, before releases recorded "
+        "their feature build, so new runs go to real-plasticity.",
         "python -m altr.agents train --agent rcm --scale real --data-dir real --out RUN --seed S --warm-start both "
         "--pretrained PRETRAIN_RUN --recipe RECIPE",
         "real-agents (its warm-start verdict was on the earlier agents)"),

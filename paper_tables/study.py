@@ -12,11 +12,18 @@ the paper's row where there is one). Runs are released into the same folder as
 row's own), with `--data-dir` the manifest's data and `--out` a run directory under
 `--runs-dir`, resuming there if a run was cut short, then releases it; weights are kept for
 the first planned seed of a row only (the repository's weight budget, docs/results/README.md).
+A row's `before` commands (e.g. the speaker that writes a row's augmented pairs) run first;
+`{runs_dir}` in them and in the row's arguments stands for `--runs-dir`. A row's releases are
+`<row>-seed<k>/` unless its `release` names another place (a template with `{seed}`,
+relative to the study folder: how a study reuses another folder's cold baselines).
 A warm row names its pre-training row; its seeds warm-start from that row's first seed, or
 from the seed its `pretrained_seed` names (how a second pre-training seed enters the study).
 
-`verdict` pairs rows only when their releases read the same feature build (release.json's
-"features" digest): a comparison across builds is an error, not a number.
+`verdict` runs the manifest's `verdict_command` where it names one (the transfer study's
+writer, paper_tables.transfer_verdict, also writes the README's rows), else
+paper_tables.study_verdict; either pairs rows only when their releases read the same
+feature build (release.json's "features" digest): a comparison across builds is an error,
+not a number.
 """
 
 from __future__ import annotations
@@ -45,9 +52,12 @@ class Row:
     seeds: tuple[int, ...]
     pretrained: str = ""  # the pre-training row a warm agent row starts from
     pretrained_seed: int | None = None  # which of its seeds (None: its first)
+    release: str = "{row}-seed{seed}"  # where seed k is released, relative to the study folder
+    before: tuple[tuple[str, ...], ...] = ()  # python arguments run before the row's command
+    paper: dict[str, Any] | None = None  # the paper's row of the same setting (paper_numbers.paper_row)
 
     def release_name(self, seed: int) -> str:
-        return f"{self.name}-seed{seed}"
+        return self.release.format(row=self.name, seed=seed)
 
 
 @dataclass(frozen=True)
@@ -81,6 +91,7 @@ class Study:
     notes: list[str] = field(default_factory=list)
     summary_marker: str = ""  # the docs/results.md markers its verdict's tables go between
     selections: list[Selection] = field(default_factory=list)
+    verdict_command: tuple[str, ...] = ()  # python arguments of the study's own verdict writer, if not study_verdict
 
     def released(self, row: Row) -> list[tuple[int, Path]]:
         """(seed, release directory) of each released seed of `row`, in seed order."""
@@ -127,8 +138,22 @@ def load_study(folder: Path = DEFAULT_STUDY) -> Study:
         pretrained_seed = spec.get("pretrained_seed")
         if pretrained_seed is not None and (not isinstance(pretrained_seed, int) or "pretrained" not in spec):
             raise ValueError(f"{where}: pretrained_seed must be an integer, beside the 'pretrained' row it picks from")
+        release = str(spec.get("release", Row.release))
+        try:
+            if release.format(row=name, seed=0) == release.format(row=name, seed=1):
+                raise ValueError
+        except (KeyError, IndexError, ValueError):
+            raise ValueError(f"{where}: release must be a path with {{seed}} (and optionally {{row}}), "
+                             f"got {release!r}") from None
+        before = spec.get("before", [])
+        if not isinstance(before, list):
+            raise ValueError(f"{where}: before must be a list of argument lists")
+        paper = spec.get("paper")
+        if paper is not None and not isinstance(paper, dict):
+            raise ValueError(f"{where}: paper must be an object naming the paper's table and row, got {paper!r}")
         rows[name] = Row(name, str(spec.get("label", name)), kind, _strings(spec.get("args", []), where),
-                         tuple(seeds), str(spec.get("pretrained", "")), pretrained_seed)
+                         tuple(seeds), str(spec.get("pretrained", "")), pretrained_seed, release,
+                         tuple(_strings(b, f"{where}: before") for b in before), paper)
     for row in rows.values():
         if row.pretrained and (row.pretrained not in rows or rows[row.pretrained].kind != "pretrain"):
             raise ValueError(f"{path}: row {row.name!r} warm-starts from {row.pretrained!r}, not a pre-training row")
@@ -156,7 +181,8 @@ def load_study(folder: Path = DEFAULT_STUDY) -> Study:
     return Study(Path(folder), str(raw.get("title", Path(folder).name)), str(raw.get("data", "real")),
                  _strings(raw.get("agent_args", []), f"{path}: agent_args"),
                  _strings(raw.get("pretrain_args", []), f"{path}: pretrain_args"), rows, comparisons,
-                 [str(n) for n in raw.get("notes", [])], str(raw.get("summary_marker", "")), selections)
+                 [str(n) for n in raw.get("notes", [])], str(raw.get("summary_marker", "")), selections,
+                 _strings(raw.get("verdict_command", []), f"{path}: verdict_command"))
 
 
 def status_lines(study: Study) -> list[str]:
@@ -178,16 +204,24 @@ def check_feature_build(study: Study) -> None:
     from altr.data.features.identity import build_difference
     from altr.data.locate import resolve_data_dir
 
-    recorded = [(path, f) for row in study.rows.values() for _, path in study.released(row)
-                if (f := read_release(path).get("features"))]
+    released = [(path, read_release(path).get("features")) for row in study.rows.values() for _, path in study.released(row)]
+    if unrecorded := [path.name for path, features in released if not features]:
+        raise ValueError(f"{', '.join(unrecorded[:3])}{' ...' if len(unrecorded) > 3 else ''}: released without a "
+                         "recorded feature build, so no new run can be shown to read the same features; "
+                         "start a new study folder for new runs")
     built: dict[str, dict] = {}
-    for path, features in recorded:
+    for path, features in released:
+        assert features is not None  # every release recorded its build (checked above)
         source = features["source"]
         if source not in built:
             built[source] = DataDir(resolve_data_dir(study.data)).features(source).identity()
         if difference := build_difference(features, built[source]):
             raise ValueError(f"{path.name}: this machine builds other {source!r} features than the study's runs read "
                              f"({difference}); a run on them could not be compared with the released rows")
+
+
+def _with_runs_dir(command: list[str], runs_dir: Path) -> list[str]:
+    return [a.replace("{runs_dir}", str(runs_dir)) for a in command]
 
 
 def train_row(study: Study, name: str, seed: int, runs_dir: Path) -> Path:
@@ -201,11 +235,13 @@ def train_row(study: Study, name: str, seed: int, runs_dir: Path) -> Path:
         raise FileNotFoundError(f"row {name!r} warm-starts from {study.pretrained_release(row).name}, "
                                 "which is not released yet")
     check_feature_build(study)
-    run = Path(runs_dir) / row.release_name(seed)
-    command = study.command(row, seed, run)
-    subprocess.run(command, check=True)
-    recorded = " ".join(["python", *(shlex.quote(c) for c in command[1:])]).replace(str(run), "RUN")
-    recorded = recorded.replace(str(REPO_ROOT) + "/", "")
+    run = Path(runs_dir) / f"{row.name}-seed{seed}"
+    commands = [_with_runs_dir([sys.executable, *b], runs_dir) for b in row.before]
+    commands.append(_with_runs_dir(study.command(row, seed, run), runs_dir))
+    for command in commands:
+        subprocess.run(command, check=True)
+    recorded = " && ".join(" ".join(["python", *(shlex.quote(c) for c in command[1:])]) for command in commands)
+    recorded = recorded.replace(str(run), "RUN").replace(f"{runs_dir}/", "").replace(f"{REPO_ROOT}/", "")
     out = study.folder / row.release_name(seed)
     if row.kind == "pretrain":
         release = [sys.executable, "-m", "altr.pretrain.release", str(run), "--out", str(out), "--trained-by", recorded]
@@ -235,6 +271,9 @@ def main(argv: list[str] | None = None) -> int:
             print("\n".join(status_lines(study)))
         elif args.action == "train":
             print(f"released {train_row(study, args.row, args.seed, args.runs_dir)}")
+        elif study.verdict_command:  # a study whose verdict has its own writer (real-transfer's)
+            command = [sys.executable, *study.verdict_command, *(["--check"] if args.check else [])]
+            return subprocess.run(command, cwd=REPO_ROOT).returncode
         else:
             from paper_tables.study_verdict import write_verdict
 

@@ -135,3 +135,45 @@ def test_a_warm_row_starts_from_the_pretraining_seed_it_names(tmp_path):
 
 def test_the_committed_study_verdict_is_what_its_releases_give(real_data_dir):
     assert study_cli.main(["verdict", "--check"]) == 0
+
+
+def test_a_rows_before_commands_run_first_and_its_release_goes_where_its_template_says(tmp_path, monkeypatch):
+    """`before` runs ahead of the row's command with {runs_dir} filled in, the release.json
+    records both, and a `release` template puts the release outside the study folder."""
+    rows = {"aug": {"args": ["--set", "train_data={runs_dir}/speaker-seed0/pairs.json"], "seeds": [0, 1],
+                    "release": "../baselines/aug-{seed}",
+                    "before": [["-m", "altr.speaker", "train", "--out", "{runs_dir}/speaker-seed0"]]}}
+    (tmp_path / "study").mkdir()
+    (tmp_path / "study" / "study.json").write_text(json.dumps({"rows": rows, "data": "smoke"}))
+    study = study_cli.load_study(tmp_path / "study")
+    ran: list[list[str]] = []
+    monkeypatch.setattr(study_cli.subprocess, "run", lambda command, check: ran.append(command))
+    runs = tmp_path / "runs"
+    out = study_cli.train_row(study, "aug", 1, runs)
+    assert out == tmp_path / "study" / "../baselines/aug-1"
+    speaker, train, release = ran
+    assert speaker[1:] == ["-m", "altr.speaker", "train", "--out", f"{runs}/speaker-seed0"]
+    assert f"train_data={runs}/speaker-seed0/pairs.json" in train and train[train.index("--out") + 1] == str(runs / "aug-seed1")
+    assert release[release.index("--out") + 1] == str(out) and "--no-weights" in release  # not the row's first seed
+    recorded = release[release.index("--trained-by") + 1]
+    assert recorded.startswith("python -m altr.speaker train --out speaker-seed0 && python -m altr.agents train ")
+    assert "--out RUN" in recorded and str(runs) not in recorded
+
+
+def test_a_release_template_needs_the_seed_and_new_runs_need_a_recorded_feature_build(tmp_path):
+    for template in ("cold", "cold-{bogus}", "cold-{0}"):
+        (tmp_path / "study.json").write_text(json.dumps({"rows": {"cold": {"seeds": [0], "release": template}}}))
+        with pytest.raises(ValueError, match="release must be a path with \\{seed\\}"):
+            study_cli.load_study(tmp_path)
+    (tmp_path / "study.json").write_text(json.dumps({"rows": {"cold": {"seeds": [0, 1]}}}))
+    (tmp_path / "cold-seed0").mkdir()
+    (tmp_path / "cold-seed0" / "release.json").write_text(json.dumps({"val_metrics": {}}))  # made before "features"
+    with pytest.raises(ValueError, match="cold-seed0: released without a recorded feature build"):
+        study_cli.train_row(study_cli.load_study(tmp_path), "cold", 1, tmp_path / "runs")
+
+
+def test_a_study_with_its_own_verdict_writer_runs_it(tmp_path):
+    writer = ["-c", "import sys; sys.exit(3 if '--check' in sys.argv else 0)"]
+    (tmp_path / "study.json").write_text(json.dumps({"rows": {"cold": {"seeds": [0]}}, "verdict_command": writer}))
+    assert study_cli.main(["--study", str(tmp_path), "verdict"]) == 0
+    assert study_cli.main(["--study", str(tmp_path), "verdict", "--check"]) == 3
