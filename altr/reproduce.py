@@ -54,6 +54,7 @@ from types import FrameType, ModuleType, TracebackType
 from typing import Any
 
 from altr.data import resolve_data_dir
+from altr.training.runs import run_identity
 from paper_tables import DEFAULT_TABLES, TABLES
 from paper_tables.common import (
     RESULTS_DIR,
@@ -69,7 +70,7 @@ from paper_tables.common import (
     resolve_device,
     scale_argument,
 )
-from paper_tables.run_cache import RunCache, RunRecord, config_key
+from paper_tables.run_cache import RunCache, RunRecord
 
 CURVES_DIR = "curves"
 WORKERS_DIR = ".workers"  # under --out: the workers' table outputs, removed at the end
@@ -152,7 +153,7 @@ def independent_runs(options: TableOptions, tables: Sequence[str], cache: RunCac
         module = table_module(key)
         if hasattr(module, "independent_runs"):
             for cfg, label in module.independent_runs(options, cache):
-                run_key = config_key(cfg, cache.root)
+                run_key = run_identity(cfg, cache.root)
                 if run_key not in keys:
                     keys.add(run_key)
                     items.append((cfg, label))

@@ -6,11 +6,11 @@ start from Table 3's runs) train each model once.
 Layout: <root>/<key>/run.json (the record, written last and atomically, so an interrupted
 run is never reused: it is trained again, and the trainer resumes from its own checkpoint),
 <root>/<key>/history.json, and whatever the trainer writes into its out_dir, which is
-<root>/<key>/ itself. The key covers every config field except NOT_KEYED (out_dir, progress
-bars, resume); the code revision is recorded (not keyed) and shown in reports, and
-`fresh=True` retrains every run recorded before the session began (`fresh_since`). An agent's
-`pretrained` run is keyed by its cache key when it lies in the cache (so a moved cache keeps
-its keys), else by its path.
+<root>/<key>/ itself. The key is the run's identity (altr.training.runs.run_identity: the
+config's semantic fields, the data directory, an agent's pre-training run and training files,
+each of the latter by its place in the cache when it lies there, so a moved cache keeps its
+keys); the code revision is recorded (not keyed) and shown in reports, and `fresh=True`
+retrains every run recorded before the session began (`fresh_since`).
 
 Processes may share a cache: a lock per key (<root>/<key>.lock) lets one train it while the
 others wait, then reuse it. `runs(items)` asks for several independent runs at once and
@@ -27,7 +27,6 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import fcntl
-import hashlib
 import json
 import os
 import shutil
@@ -38,61 +37,11 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from altr.training.history import history_summary, window_steps
+from altr.training.runs import identity_fields, run_identity
 from paper_tables.common import TableOptions, git_revision
 
 TrainFn = Callable[[Any], Any]  # PretrainConfig -> TrainResult
 Row = TypeVar("Row", bound=Hashable)  # what names a table row in `runs_per_row`
-# Config fields that do not change what a run computes (where it is written, progress bars,
-# resuming from its own checkpoint). data_dir is keyed: another world is another run.
-NOT_KEYED = ("out_dir", "progress", "resume")
-
-
-def _plain(value: Any) -> Any:
-    """JSON-stable form of config values (paths as strings, tuples as lists)."""
-    if isinstance(value, Path):
-        return str(value)
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    return value
-
-
-def resolved_config_dict(cfg: Any) -> dict[str, Any]:
-    """Every field of the config (the scale preset already applied by PretrainConfig.preset),
-    minus the NOT_KEYED ones."""
-    if not dataclasses.is_dataclass(cfg) or isinstance(cfg, type):
-        raise TypeError(f"run cache: expected a config dataclass instance, got {type(cfg)!r}")
-    fields = {f.name: _plain(getattr(cfg, f.name)) for f in dataclasses.fields(cfg)}
-    for name in NOT_KEYED:
-        fields.pop(name, None)
-    defaults = {f.name: f.default for f in dataclasses.fields(cfg) if f.default is not dataclasses.MISSING}
-    for name in getattr(type(cfg), "KEYED_ONLY_WHEN_SET", ()):
-        if name in fields and name in defaults and fields[name] == _plain(defaults[name]):
-            del fields[name]  # a field added later, at its default: old runs keep their keys
-    return fields
-
-
-def _in_cache(value: str, root: Path) -> str:
-    """A path inside the cache as "cache:<relative path>", so a moved cache keeps its keys."""
-    path = Path(value).resolve()
-    if path.is_relative_to(root):
-        return f"cache:{path.relative_to(root)}"
-    return value
-
-
-def config_key(cfg: Any, root: Path | None = None) -> str:
-    fields = resolved_config_dict(cfg)
-    if root is not None:
-        root = Path(root).resolve()
-        if fields.get("pretrained"):
-            fields["pretrained"] = _in_cache(fields["pretrained"], root)
-        if "train_data" in fields:  # e.g. an augmented set or a Table 2 subset in the cache
-            fields["train_data"] = [_in_cache(v, root) if v.endswith(".json") else v for v in fields["train_data"]]
-    blob = json.dumps(fields, sort_keys=True)
-    return hashlib.sha256(blob.encode()).hexdigest()[:16]
-
-
 @dataclass(frozen=True)
 class Trained:
     """What the cache stores of a finished run, whichever trainer made it."""
@@ -288,7 +237,7 @@ class RunCache:
 
     def _run_unless_busy(self, cfg: Any, label: str, blocking: bool) -> RunRecord | None:
         """The run of `cfg`, or None when not `blocking` and another process holds its lock."""
-        key = config_key(cfg, self.root)
+        key = run_identity(cfg, self.root)
         run_dir = self.root / key
         record_path = run_dir / "run.json"
         # One process trains a key at a time: a second one (another table script sharing the
@@ -322,9 +271,7 @@ class RunCache:
         if self.fresh and run_dir.is_dir():
             shutil.rmtree(run_dir)  # else the trainer would resume from the old checkpoint
         run_dir.mkdir(parents=True, exist_ok=True)
-        # The trainer's out_dir is a string field; the fake configs of the tests take Paths.
-        out_dir = str(run_dir) if isinstance(getattr(cfg, "out_dir", None), str) else run_dir
-        cfg = dataclasses.replace(cfg, out_dir=out_dir)
+        cfg = dataclasses.replace(cfg, out_dir=str(run_dir))
         return self._store(self._train(cfg), cfg, key, label, run_dir)
 
     def _store(self, trained: Trained, cfg: Any, key: str, label: str, run_dir: Path,
@@ -336,7 +283,7 @@ class RunCache:
             stored_checkpoint = str(checkpoint)  # trained elsewhere (or adopted): keep absolute
         stored: dict[str, Any] = {"key": key, "checkpoint": stored_checkpoint, "val_auc": trained.val_auc,
                                   "val_metrics": trained.val_metrics, "wall_s": trained.wall_s,
-                                  "config": resolved_config_dict(cfg), "git": git or git_revision(),
+                                  "config": cfg.to_dict(), "git": git or git_revision(),
                                   "summary": trained.summary, "diagnostics": trained.diagnostics}
         run_dir.mkdir(parents=True, exist_ok=True)
         (run_dir / "history.json").write_text(json.dumps(trained.history, indent=1) + "\n")
@@ -361,8 +308,8 @@ class RunCache:
             result = json.loads(result_path.read_text())
         except FileNotFoundError:
             raise FileNotFoundError(f"{result_path}: not a finished pre-training run (no result.json)") from None
-        theirs = resolved_config_dict(PretrainConfig.from_dict(result["config"]))
-        ours = resolved_config_dict(cfg)
+        theirs = identity_fields(PretrainConfig.from_dict(result["config"]))
+        ours = identity_fields(cfg)
         diff = sorted(k for k in set(theirs) | set(ours) if theirs.get(k) != ours.get(k))
         if diff:
             raise ValueError(f"{run_dir}: trained with another config than the table's: "
@@ -373,7 +320,7 @@ class RunCache:
                           wall_s=float(result["wall_s"]),
                           summary={**history_summary(history), "score_kind": str(result.get("score_kind", "?"))},
                           diagnostics=dict(result.get("diagnostics", {})))
-        key = config_key(cfg, self.root)
+        key = run_identity(cfg, self.root)
         git = {"revision": result.get("git_revision", "?"), "dirty": False}
         return self._store(trained, cfg, key, label, self.root / key, git=git)
 

@@ -15,6 +15,7 @@ import pytest
 
 from altr.agents.config import AgentConfig
 from altr.speaker.config import SpeakerConfig
+from altr.training.runs import run_identity
 from paper_tables import (
     figure4_trajectories,
     table2_ranked_augmentation,
@@ -25,7 +26,7 @@ from paper_tables import (
 )
 from paper_tables.common import TableOptions
 from paper_tables.paper_numbers import TABLE5_TASK_ABLATION, TABLE6_ENCODER_ABLATION
-from paper_tables.run_cache import RunCache, config_key, pretrain_config
+from paper_tables.run_cache import RunCache, pretrain_config
 
 
 def paper_table5_spl() -> dict[str, float]:
@@ -102,10 +103,10 @@ def test_agent_run_key_follows_the_pretraining_run_not_the_cache_location(tmp_pa
         return AgentConfig.preset("smoke", warm_start="both", pretrained=pretrained, data_dir="d", out_dir="o")
 
     a, b = tmp_path / "a", tmp_path / "b"
-    assert config_key(cfg(str(a / "k1")), a) == config_key(cfg(str(b / "k1")), b)
-    assert config_key(cfg(str(a / "k1")), a) != config_key(cfg(str(a / "k2")), a)
+    assert run_identity(cfg(str(a / "k1")), a) == run_identity(cfg(str(b / "k1")), b)
+    assert run_identity(cfg(str(a / "k1")), a) != run_identity(cfg(str(a / "k2")), a)
     outside = str(tmp_path / "elsewhere" / "k1")
-    assert config_key(cfg(outside), a) != config_key(cfg(str(a / "k1")), a)
+    assert run_identity(cfg(outside), a) != run_identity(cfg(str(a / "k1")), a)
 
 
 class ShrunkRuns(RunCache):
@@ -239,7 +240,7 @@ def test_adopting_an_outside_run_checks_its_config(smoke_data_dir, tmp_path):
     trained = train(cfg)
     cache = RunCache(options.cache_dir)
     record = cache.adopt(cfg, tmp_path / "outside", label="cma+nvs")
-    assert record.key == config_key(cfg, options.cache_dir)
+    assert record.key == run_identity(cfg, options.cache_dir)
     assert record.val_auc == pytest.approx(trained.val_auc) and record.run_dir == (tmp_path / "outside").resolve()
     again = RunCache(options.cache_dir, train_fn=lambda c: pytest.fail("an adopted run is not retrained"))
     assert again.run(cfg, "cma+nvs").reused

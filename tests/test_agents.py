@@ -383,8 +383,8 @@ def test_train_command_runs_and_refuses_bad_arguments(smoke_data_dir, tmp_path, 
     assert "AgentConfig: unknown key(s)" in capsys.readouterr().err
 
 
-def test_train_data_adds_instruction_files_and_is_keyed_only_when_set(smoke_data_dir, tmp_path):
-    from paper_tables.run_cache import config_key, resolved_config_dict
+def test_train_data_adds_instruction_files_to_the_run_identity(smoke_data_dir, tmp_path):
+    from altr.training.runs import run_identity
 
     data = DataDir(smoke_data_dir)
     extra = tmp_path / "extra.json"
@@ -397,15 +397,14 @@ def test_train_data_adds_instruction_files_and_is_keyed_only_when_set(smoke_data
     assert len(task.train_instr) == len(data.instructions("train")) + n_extra
     assert task.train_instr[-1].instr_id.startswith("90000")
     default = smoke_cfg(smoke_data_dir, tmp_path / "run")
-    assert "train_data" not in resolved_config_dict(default), "old runs keep their cache keys"
-    assert config_key(cfg) != config_key(default)
+    assert run_identity(cfg) != run_identity(default) and cfg.digest() != default.digest()
     with pytest.raises(FileNotFoundError, match="nowhere.json: training data file not found"):
         AgentTask(smoke_cfg(smoke_data_dir, tmp_path / "r3", train_data="train," + str(tmp_path / "nowhere.json")),
                   Distributed("cpu")).build(None)
 
 
 def test_train_data_repeats_set_each_sources_share_of_an_epoch(smoke_data_dir, tmp_path):
-    from paper_tables.run_cache import config_key, resolved_config_dict
+    from altr.training.runs import run_identity
 
     data = DataDir(smoke_data_dir)
     extra = tmp_path / "extra.json"
@@ -420,8 +419,8 @@ def test_train_data_repeats_set_each_sources_share_of_an_epoch(smoke_data_dir, t
     assert [i.instr_id for i in task.train_instr[:n_train]] == [i.instr_id for i in task.train_instr[n_train:2 * n_train]]
     assert task.train_instr[-1].instr_id.startswith("90000")
     plain = smoke_cfg(smoke_data_dir, tmp_path / "run", train_data=("train", str(extra)))
-    assert "train_data_repeats" not in resolved_config_dict(plain), "runs without it keep their cache keys"
-    assert config_key(cfg) != config_key(plain) and cfg.digest() != plain.digest()
+    assert "train_data_repeats" not in plain.semantic_dict(), "released runs without it keep their digests"
+    assert run_identity(cfg) != run_identity(plain) and cfg.digest() != plain.digest()
     for bad in ("2", "0,1", "1,x"):
         with pytest.raises(ValueError, match="train_data_repeats"):
             smoke_cfg(smoke_data_dir, tmp_path / "bad", train_data=("train", str(extra)), train_data_repeats=bad)

@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 
 from altr.speaker.config import SpeakerConfig
+from altr.training.runs import run_identity
 from paper_tables import augmented_data
 from paper_tables.common import TableOptions
-from paper_tables.run_cache import RunCache, config_key
+from paper_tables.run_cache import RunCache
 from paper_tables.table2_ranked_augmentation import subset_sizes
 
 
@@ -100,5 +101,5 @@ def test_a_subset_file_in_the_cache_keys_agents_by_its_relative_path(tmp_path):
                                   train_data=(str(root / augmented_data.SUBSETS_DIR / "abc.json"),))
 
     a, b = tmp_path / "a", tmp_path / "b"
-    assert config_key(cfg(a), a) == config_key(cfg(b), b)
-    assert config_key(cfg(a), b) != config_key(cfg(b), b)
+    assert run_identity(cfg(a), a) == run_identity(cfg(b), b)
+    assert run_identity(cfg(a), b) != run_identity(cfg(b), b)

@@ -44,3 +44,19 @@ def test_fields_added_after_a_release_leave_its_digest_alone():
     assert not set(AgentConfig.DIGEST_ONLY_WHEN_SET) & set(old)  # at their defaults: not in the digest
     frozen = dataclasses.replace(cfg, frozen_encoder_steps=5)
     assert frozen.semantic_dict()["frozen_encoder_steps"] == 5 and frozen.digest() != cfg.digest()
+
+
+@pytest.mark.parametrize("cls", CONFIGS, ids=lambda c: c.__name__)
+def test_the_run_identity_is_the_digests_fields_and_the_inputs_they_name_by_place(cls, tmp_path):
+    from altr.training.runs import identity_fields, run_identity
+
+    cfg = cls.preset("smoke", data_dir=str(tmp_path / "cache" / "world"))
+    fields = identity_fields(cfg, tmp_path / "cache")
+    assert fields.pop("data_dir") == "cache:world"
+    assert fields == json.loads(json.dumps(cfg.semantic_dict()))  # one field list: the config's
+    assert run_identity(cfg) == run_identity(cls.preset("smoke", data_dir=cfg.data_dir, out_dir="x", progress=False))
+    moved = cls.preset("smoke", data_dir=str(tmp_path / "other"))
+    assert moved.digest() == cfg.digest() and run_identity(moved) != run_identity(cfg)  # another world, another run
+    assert run_identity(cls.preset("smoke", data_dir=cfg.data_dir, seed=1)) != run_identity(cfg)
+    with pytest.raises(TypeError, match="expected a RunConfig"):
+        run_identity({"seed": 0})

@@ -18,7 +18,8 @@ import pytest
 from test_tables import FakeConfig, FakeTrainer, fake_config
 
 from altr import reproduce
-from paper_tables.run_cache import RunCache, config_key
+from altr.training.runs import run_identity
+from paper_tables.run_cache import RunCache
 
 TRAINED_BY = "trained_by"  # in each run directory: the pid of every process that trained it
 
@@ -45,7 +46,7 @@ class RendezvousTrainer:
         self.meeting, self.processes, self.run_s = meeting, processes, run_s
 
     def __call__(self, cfg: FakeConfig):
-        with (cfg.out_dir / TRAINED_BY).open("a") as handle:
+        with (Path(cfg.out_dir) / TRAINED_BY).open("a") as handle:
             handle.write(f"{os.getpid()}\n")
         self.meeting.mkdir(parents=True, exist_ok=True)
         (self.meeting / str(os.getpid())).touch()
@@ -104,7 +105,7 @@ def test_two_processes_asking_for_the_same_runs_split_them_and_train_each_once(t
     for process in processes:
         process.join(timeout=60)
     assert [p.exitcode for p in processes] == [0, 0], "a process failed (a timed-out rendezvous: no split)"
-    trainers = [trained_by(tmp_path / "runs" / config_key(cfg, tmp_path / "runs")) for cfg, _ in configs(tmp_path, 4)]
+    trainers = [trained_by(tmp_path / "runs" / run_identity(cfg, tmp_path / "runs")) for cfg, _ in configs(tmp_path, 4)]
     assert all(len(pids) == 1 for pids in trainers), f"each run trained once: {trainers}"
     assert {pids[0] for pids in trainers} == {p.pid for p in processes}, "both processes trained"
 
@@ -127,7 +128,7 @@ class KillsTheOwnerFirst:
 def test_a_run_whose_owner_died_unfinished_is_trained_by_the_second_pass(tmp_path):
     items = configs(tmp_path, 2)
     root = tmp_path / "runs"
-    owned = config_key(items[0][0], root)
+    owned = run_identity(items[0][0], root)
     root.mkdir()
     (root / owned).mkdir()
     (root / owned / "model.pt").write_bytes(b"half")  # what the owner left: no run.json
@@ -141,7 +142,7 @@ def test_a_run_whose_owner_died_unfinished_is_trained_by_the_second_pass(tmp_pat
         owner.kill()
         owner.wait()
     assert trainer.seeds == [1, 0], "the owned run is skipped first, then trained once its owner is gone"
-    assert [r.key for r in records] == [owned, config_key(items[1][0], root)]
+    assert [r.key for r in records] == [owned, run_identity(items[1][0], root)]
     assert not any(r.reused for r in records)
 
 

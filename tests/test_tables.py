@@ -14,6 +14,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from altr.training.config import RunConfig
+from altr.training.runs import run_identity
 from paper_tables import table1_negative_mining as table1
 from paper_tables import table3_tasks as table3
 from paper_tables.common import (
@@ -28,18 +30,19 @@ from paper_tables.common import (
 )
 from paper_tables.figure3_alignment import diagonality, plot_alignment
 from paper_tables.paper_numbers import TABLE1_ROWS, TABLE1_VAL_UNSEEN_AUC, TABLE3_AUC
-from paper_tables.run_cache import RunCache, config_key
+from paper_tables.run_cache import RunCache
 
 
-@dataclass(frozen=True)
-class FakeConfig:
-    data_dir: Path
-    out_dir: Path
+@dataclass
+class FakeConfig(RunConfig):
+    """A pre-training-like config (paths as strings, like every RunConfig's)."""
+
     scale: str = "smoke"
     tasks: tuple[str, ...] = ("cma",)
     negatives: tuple[str, ...] = ("ps", "pr", "rw")
-    seed: int = 0
-    device: str = "cpu"
+
+    def __post_init__(self) -> None:
+        self.data_dir, self.out_dir = str(self.data_dir), str(self.out_dir)
 
 
 class FakeTrainer:
@@ -50,8 +53,8 @@ class FakeTrainer:
 
     def __call__(self, cfg: FakeConfig):
         self.calls.append(cfg)
-        cfg.out_dir.mkdir(parents=True, exist_ok=True)
-        checkpoint = cfg.out_dir / "model.pt"
+        Path(cfg.out_dir).mkdir(parents=True, exist_ok=True)
+        checkpoint = Path(cfg.out_dir) / "model.pt"
         checkpoint.write_bytes(b"weights")
         auc = 0.5 + 0.1 * len(cfg.negatives) + 0.05 * ("nvs" in cfg.tasks) - 0.3 * (
             cfg.tasks == ("nvs",))
@@ -159,7 +162,7 @@ def test_run_cache_trains_once_per_config_and_reuses_across_instances(tmp_path):
     again = RunCache(tmp_path / "runs", train_fn=trainer).run(cfg, "b")
     assert len(trainer.calls) == 1 and not first.reused and again.reused
     assert again.val_auc == first.val_auc and again.checkpoint == first.checkpoint
-    assert trainer.calls[0].out_dir == tmp_path / "runs" / first.key
+    assert trainer.calls[0].out_dir == str(tmp_path / "runs" / first.key)
     other = RunCache(tmp_path / "runs", train_fn=trainer).run(
         FakeConfig(data_dir=tmp_path / "w", out_dir=tmp_path / "x", seed=1), "c")
     assert len(trainer.calls) == 2 and not other.reused and other.key != first.key
@@ -187,10 +190,11 @@ def test_two_processes_sharing_a_cache_train_a_config_once(tmp_path):
     assert sorted(r.reused for r in records) == [False, True]
 
 
-def test_run_cache_key_ignores_out_dir_only():
+def test_run_cache_key_is_the_run_identity_which_ignores_out_dir():
     base = FakeConfig(data_dir=Path("/d"), out_dir=Path("/o1"))
-    assert config_key(base) == config_key(FakeConfig(data_dir=Path("/d"), out_dir=Path("/o2")))
-    assert config_key(base) != config_key(FakeConfig(data_dir=Path("/d"), out_dir=Path("/o1"),
+    assert run_identity(base) == run_identity(FakeConfig(data_dir=Path("/d"), out_dir=Path("/o2"), progress=False))
+    assert run_identity(base) != run_identity(FakeConfig(data_dir=Path("/d2"), out_dir=Path("/o1")))
+    assert run_identity(base) != run_identity(FakeConfig(data_dir=Path("/d"), out_dir=Path("/o1"),
                                                      negatives=("ps",)))
 
 

@@ -161,14 +161,8 @@ class AgentConfig(EncoderSizes, RunConfig):
     # curve.csv. 0 = evaluations during training decode the whole validation splits.
     curve_instructions: int = 0
 
-    # Fields added after runs were cached: the run cache keys them only when they differ from
-    # their default, so adding one does not retrain every run the reproduction has cached.
-    KEYED_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("train_data", "warm_recipe", "warm_projections",
-                                                      "frozen_encoder_steps", "stop_on_revisit",
-                                                      "train_data_repeats", "warm_view_dropout",
-                                                      "curve_instructions", "warm_init", "shrink_lambda",
-                                                      "perturb_sigma", "relative_lr")
-    # Added after runs were released: a released run's config digest must not change.
+    # Added after runs were released: they enter the digest and the run identity
+    # (altr.training.runs) only when set, so a released run's digest does not change.
     DIGEST_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("warm_recipe", "warm_projections", "frozen_encoder_steps",
                                                        "stop_on_revisit", "train_data_repeats", "warm_view_dropout",
                                                        "curve_instructions", "warm_init", "shrink_lambda",

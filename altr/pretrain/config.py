@@ -87,9 +87,8 @@ class PretrainConfig(EncoderSizes, RunConfig):
     val_max_instructions: int = 0  # 0 = all; else the first N instructions of each split
     mine_threads: int = 1  # threads of the Rust negative mining
 
-    # Added after runs were cached and released: keyed and digested only when set, so earlier
-    # runs keep their cache keys and digests.
-    KEYED_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("weight_decay",)
+    # Added after runs were released: digested (and so in the run identity) only when set, so
+    # earlier runs keep their digests.
     DIGEST_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("weight_decay",)
 
     def __post_init__(self) -> None:
