@@ -60,3 +60,18 @@ def test_the_run_identity_is_the_digests_fields_and_the_inputs_they_name_by_plac
     assert run_identity(cls.preset("smoke", data_dir=cfg.data_dir, seed=1)) != run_identity(cfg)
     with pytest.raises(TypeError, match="expected a RunConfig"):
         run_identity({"seed": 0})
+
+
+def test_fields_a_run_never_reads_and_the_scale_label_are_no_part_of_its_digest():
+    cold = AgentConfig.preset("smoke", agent="rcm", rcm_rule="interleaved")
+    assert cold.digest() == dataclasses.replace(cold, il_weight=3.0, sf_teacher_weight=0.0, momentum=0.5,
+                                                lr_pretrained=1.0, shrink_lambda=0.9, scale="paper").digest()
+    assert cold.digest() != dataclasses.replace(cold, bc_k_decay=0.5).digest()  # the interleaved schedule reads it
+    mixed = dataclasses.replace(cold, rcm_rule="mixed")
+    assert mixed.digest() == dataclasses.replace(mixed, bc_k_decay=0.5).digest()
+    assert mixed.digest() != dataclasses.replace(mixed, il_weight=3.0).digest()
+    follower = AgentConfig.preset("smoke", agent="sf")
+    assert follower.digest() == dataclasses.replace(follower, gamma=0.5, rcm_rule="mixed").digest()
+    assert follower.digest() != dataclasses.replace(follower, sf_teacher_weight=0.0).digest()
+    sgd = dataclasses.replace(cold, optimizer="sgd")
+    assert sgd.digest() != dataclasses.replace(sgd, momentum=0.5).digest()

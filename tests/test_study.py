@@ -177,3 +177,20 @@ def test_a_study_with_its_own_verdict_writer_runs_it(tmp_path):
     (tmp_path / "study.json").write_text(json.dumps({"rows": {"cold": {"seeds": [0]}}, "verdict_command": writer}))
     assert study_cli.main(["--study", str(tmp_path), "verdict"]) == 0
     assert study_cli.main(["--study", str(tmp_path), "verdict", "--check"]) == 3
+
+
+@pytest.mark.parametrize("folder", ["real-plasticity", "real-transfer"])
+def test_the_seeds_of_a_released_row_are_one_run_apart_from_the_seed(folder):
+    """Every seed of a row has the same identity but for its seed: read from the configs, the
+    rows group as the manifest declares them."""
+    from altr.agents.config import AgentConfig
+    from altr.paths import REPO_ROOT
+
+    study = study_cli.load_study(REPO_ROOT / "docs" / "results" / folder)
+    for row in study.rows.values():
+        released = [path for _, path in study.released(row)]
+        if row.kind != "agent" or len(released) < 2:
+            continue
+        fields = [AgentConfig.from_json(path / "config.json").semantic_dict() for path in released]
+        assert [f.pop("seed") for f in fields] == [s for s, _ in study.released(row)], row.name
+        assert all(f == fields[0] for f in fields), row.name

@@ -170,7 +170,7 @@ class AgentConfig(EncoderSizes, RunConfig):
     # Fields that change how a trained agent decodes, not what it learns: a released run may be
     # decoded again with them changed (python -m altr.agents redecode).
     DECODING: ClassVar[tuple[str, ...]] = ("stop_on_revisit",)
-    NON_SEMANTIC: ClassVar[tuple[str, ...]] = ("progress", "resume", "out_dir", "data_dir", "pretrained")
+    NON_SEMANTIC: ClassVar[tuple[str, ...]] = (*RunConfig.NON_SEMANTIC, "pretrained")
 
     def __post_init__(self) -> None:
         for name in ("val_splits", "train_data"):
@@ -225,6 +225,25 @@ class AgentConfig(EncoderSizes, RunConfig):
             raise ValueError(f"AgentConfig.gamma must lie in [0, 1], got {self.gamma}")
         if not 0.0 < self.bc_k_decay <= 1.0 or self.bc_k0 < 0:
             raise ValueError("AgentConfig: bc_k0 must be >= 0 and bc_k_decay in (0, 1]")
+
+    def unread_fields(self) -> set[str]:
+        """What the trainer (altr.agents.trainer) never reads under these settings."""
+        policy_gradient = {"gamma", "entropy_coef", "value_coef"}
+        schedules = {"interleaved": {"il_weight", "pg_weight"}, "mixed": {"bc_k0", "bc_k_decay"},
+                     "imitation": {*policy_gradient, "il_weight", "pg_weight", "bc_k0", "bc_k_decay"}}
+        if self.agent == "sf":
+            unread = {"rcm_rule", *policy_gradient, "il_weight", "pg_weight", "bc_k0", "bc_k_decay"}
+        else:
+            unread = {"sf_teacher_weight", *schedules[self.rcm_rule]}
+        if self.optimizer != "sgd":
+            unread.add("momentum")
+        if self.lr_decay_every == 0:
+            unread.add("lr_decay")
+        if self.warm_start == "none":
+            unread.add("lr_pretrained")
+        if self.warm_init != "shrink-perturb":
+            unread |= {"shrink_lambda", "perturb_sigma"}
+        return unread
 
     def warm_language(self) -> bool:
         return self.warm_start in ("language", "both")

@@ -3,7 +3,8 @@ flat dataclasses with scale presets, overrides whose unknown keys are an error n
 class and the keys, JSON in and out, and a stable digest of the fields that change the result.
 
 A config class lists its presets in `PRESETS` (scale -> field overrides), the fields that
-do not change the result in `NON_SEMANTIC`, and in `DIGEST_ONLY_WHEN_SET` the fields added
+do not change the result in `NON_SEMANTIC`, those its own settings leave unread in
+`unread_fields` (two runs that differ only there are the same run), and in `DIGEST_ONLY_WHEN_SET` the fields added
 after digests were published (released runs): they enter the digest only when they differ
 from their default, so adding a field does not change the digest of a run that never set it.
 `preset_fields` is the hook for a config whose preset depends on more than the scale (the
@@ -52,7 +53,9 @@ class RunConfig:
     grad_clip: float = 5.0  # max global gradient norm; 0 = no clipping
 
     PRESETS: ClassVar[dict[str, dict[str, Any]]] = {}
-    NON_SEMANTIC: ClassVar[tuple[str, ...]] = ("progress", "resume", "out_dir", "data_dir")
+    # Where a run is written, how it reports, and the preset its values started from (a label:
+    # the fields themselves are the run) change nothing it computes.
+    NON_SEMANTIC: ClassVar[tuple[str, ...]] = ("progress", "resume", "out_dir", "data_dir", "scale")
     DIGEST_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ()
 
     def to_dict(self) -> dict[str, Any]:
@@ -88,12 +91,18 @@ class RunConfig:
             raise ValueError(f"{cls.__name__}: unknown scale {scale!r}; choose from {sorted(cls.PRESETS)}")
         return cls.from_dict({**cls.preset_fields(scale, overrides), "scale": scale, **overrides})
 
+    def unread_fields(self) -> set[str]:
+        """The fields this config's own settings leave unread (e.g. the policy-gradient
+        coefficients of an agent that only imitates): a hook, none by default."""
+        return set()
+
     def semantic_dict(self) -> dict[str, Any]:
-        """The fields that change the result (NON_SEMANTIC left out, DIGEST_ONLY_WHEN_SET ones
-        left out at their default)."""
+        """The fields that change the result: NON_SEMANTIC and unread fields left out, and
+        DIGEST_ONLY_WHEN_SET ones left out at their default."""
         # Defaults in the JSON form of to_dict (tuples as lists), so a tuple field at its default is left out.
         defaults = {f.name: list(f.default) if isinstance(f.default, tuple) else f.default for f in dataclasses.fields(self)}
-        return {k: v for k, v in self.to_dict().items() if k not in self.NON_SEMANTIC
+        unread = self.unread_fields()
+        return {k: v for k, v in self.to_dict().items() if k not in self.NON_SEMANTIC and k not in unread
                 and not (k in self.DIGEST_ONLY_WHEN_SET and v == defaults[k])}
 
     def digest(self) -> str:
