@@ -7,9 +7,9 @@ Layout: <root>/<key>/run.json (the record, written last and atomically, so an in
 run is never reused: it is trained again, and the trainer resumes from its own checkpoint),
 <root>/<key>/history.json, and whatever the trainer writes into its out_dir, which is
 <root>/<key>/ itself. The key is the run's identity (altr.training.runs.run_identity: the
-config's semantic fields, the data directory, an agent's pre-training run and training files,
-each of the latter by its place in the cache when it lies there, so a moved cache keeps its
-keys); the code revision is recorded (not keyed) and shown in reports, and `fresh=True`
+config's semantic fields, the data directory by its place and by its input files' sizes and
+times, an agent's pre-training run and training files, each located by its place in the cache
+when it lies there, so a moved cache keeps its keys and edited data is trained again); the code revision is recorded (not keyed) and shown in reports, and `fresh=True`
 retrains every run recorded before the session began (`fresh_since`).
 
 Processes may share a cache: a lock per key (<root>/<key>.lock) lets one train it while the

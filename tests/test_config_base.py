@@ -62,6 +62,33 @@ def test_the_run_identity_is_the_digests_fields_and_the_inputs_they_name_by_plac
         run_identity({"seed": 0})
 
 
+def test_the_run_identity_follows_the_data_files_a_run_reads(tmp_path):
+    import os
+
+    from altr.training.runs import run_identity
+
+    world = tmp_path / "world"
+    (world / "connectivity").mkdir(parents=True)
+    graph = world / "connectivity" / "s_connectivity.json"
+    graph.write_text("[]")
+    cfg = AgentConfig.preset("smoke", data_dir=str(world))
+    before = run_identity(cfg)
+    (world / "README.md").write_text("no input of a run")
+    (world / "eval_fixtures").mkdir()
+    (world / "eval_fixtures" / "stop.json").write_text("[]")
+    assert run_identity(cfg) == before  # files outside the input folders are not read
+    graph.write_text("[{}]")
+    edited = run_identity(cfg)
+    assert edited != before
+    (world / "R2R").mkdir()
+    (world / "R2R" / "R2R_train.json").write_text("[]")
+    added = run_identity(cfg)
+    assert added not in (before, edited)
+    stat = graph.stat()
+    os.utime(graph, ns=(stat.st_atime_ns, stat.st_mtime_ns + 1))  # rewritten with the same bytes
+    assert run_identity(cfg) != added
+
+
 def test_fields_a_run_never_reads_and_the_scale_label_are_no_part_of_its_digest():
     cold = AgentConfig.preset("smoke", agent="rcm", rcm_rule="interleaved")
     assert cold.digest() == dataclasses.replace(cold, il_weight=3.0, sf_teacher_weight=0.0, momentum=0.5,

@@ -10,6 +10,7 @@ Everything is read lazily and cached on the instance, so `DataDir(root)` itself 
 
 from __future__ import annotations
 
+import hashlib
 import os
 import shutil
 import tempfile
@@ -28,6 +29,9 @@ if TYPE_CHECKING:
     from altr.data.features.store import FeatureStore
 
 WORLD_SIZES = ("smoke", "default", "large")
+# The folders of the layout above, the only ones a run reads: a file elsewhere under the root
+# (a README, the official agents' outputs) is no input of a run.
+RUN_INPUT_FOLDERS = ("connectivity", "R2R", "glove", "regions", "REVERIE")
 
 
 class DataDir:
@@ -55,6 +59,22 @@ class DataDir:
         if not self.connectivity_dir.is_dir():
             raise FileNotFoundError(f"{self.connectivity_dir}: connectivity graphs not found")
         return altr_core.load_world(self.connectivity_dir)
+
+    def input_files_fingerprint(self) -> str:
+        """16 hex digits over the path (relative to the root), size and modification time of
+        every file in the folders a run reads: an input file edited, added or removed changes
+        it, as it changes the feature caches' keys (`features.store.file_fingerprint`), and a
+        data directory moved with its times kept does not. Stat calls only: the real data's
+        10,674 files take milliseconds, a 5 GB GloVe file no longer than a small one."""
+        listing = []
+        for folder in RUN_INPUT_FOLDERS:
+            for dirpath, dirnames, filenames in os.walk(self.root / folder):
+                dirnames.sort()
+                for name in sorted(filenames):
+                    path = Path(dirpath) / name
+                    stat = path.stat()
+                    listing.append(f"{path.relative_to(self.root).as_posix()}|{stat.st_size}|{stat.st_mtime_ns}")
+        return hashlib.sha256("\n".join(listing).encode()).hexdigest()[:16]
 
     def split_names(self) -> list[str]:
         """Splits present as R2R/R2R_<name>.json, sorted."""

@@ -2,7 +2,9 @@
 report, releases through `RunConfig.digest`): the config's fields that change the result
 (`RunConfig.semantic_dict`, whose field lists each config class declares once) together with
 the inputs those fields name only by their location: the data directory, the pre-training run
-a warm start reads, and instruction files an agent trains on.
+a warm start reads, and instruction files an agent trains on. The data directory also enters
+by its files (`DataDir.input_files_fingerprint`: path, size and time of every input file), so
+a cache never returns a run trained on data that was edited since.
 
 A location under `root` (a run cache) is written relative to it, so a cache moved elsewhere
 keeps its identities; a location outside it is written as given.
@@ -15,6 +17,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+from altr.data.dataset import DataDir
 from altr.training.config import RunConfig
 
 # Fields that name an input by where it lies, which the digest leaves out (a released run's
@@ -51,6 +54,8 @@ def identity_fields(cfg: RunConfig, root: str | Path | None = None) -> dict[str,
         value = _plain(getattr(cfg, name, ""))
         if name == "data_dir" or value:  # every run reads a data directory; only a warm start a pre-training
             fields[name] = _located(value, base)
+    if cfg.data_dir and Path(cfg.data_dir).is_dir():
+        fields["data_files"] = DataDir(cfg.data_dir).input_files_fingerprint()
     if "train_data" in fields:  # an augmented set or a Table 2 subset, in the cache or elsewhere
         fields["train_data"] = [_located(v, base) if v.endswith(".json") else v for v in fields["train_data"]]
     return fields
