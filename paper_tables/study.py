@@ -72,11 +72,13 @@ class Comparison:
 @dataclass(frozen=True)
 class Selection:
     """A choice the study makes from its runs: the row of `among` with the best mean `metric`
-    on `split` over its released seeds (val seen: val unseen never chooses)."""
+    on `split` over its released seeds (val seen: val unseen never chooses), or over `seeds`
+    only, so that a grid run at one seed is weighed against the same seed of a row that has more."""
     name: str
     among: tuple[str, ...]
     split: str = "val_seen"
     metric: str = "SPL"
+    seeds: tuple[int, ...] = ()
 
 
 @dataclass
@@ -177,7 +179,10 @@ def load_study(folder: Path = DEFAULT_STUDY) -> Study:
             raise ValueError(f"{path}: selection {k} chooses on val_unseen, the split that judges: choose on val_seen")
         if split != "val_seen" or metric not in ("SR", "SPL"):
             raise ValueError(f"{path}: selection {k} chooses on {split} {metric}; a row records val_seen SR and SPL")
-        selections.append(Selection(str(spec.get("name", f"selection {k}")), among, split, metric))
+        seeds = spec.get("seeds", [])
+        if not isinstance(seeds, list) or not all(isinstance(v, int) and not isinstance(v, bool) for v in seeds):
+            raise ValueError(f"{path}: selection {k} seeds must be a list of integers, got {seeds!r}")
+        selections.append(Selection(str(spec.get("name", f"selection {k}")), among, split, metric, tuple(seeds)))
     return Study(Path(folder), str(raw.get("title", Path(folder).name)), str(raw.get("data", "real")),
                  _strings(raw.get("agent_args", []), f"{path}: agent_args"),
                  _strings(raw.get("pretrain_args", []), f"{path}: pretrain_args"), rows, comparisons,

@@ -83,14 +83,21 @@ def compare(study: Study, data_dir: Path) -> list[dict[str, Any]]:
 
 def choose(study: Study, rows: dict[str, dict]) -> list[dict[str, Any]]:
     """Each selection of the manifest: the candidates' mean `metric` on `split` over their
-    released seeds, and the chosen row (None while no candidate is released)."""
+    released seeds (those of `seeds` only, where it names some), and the chosen row (None
+    while no candidate is released)."""
     out = []
     for sel in study.selections:
         key = f"{sel.split}/{sel.metric}"
-        scores = {n: (float(np.mean(rows[n][key])), len(rows[n][key])) for n in sel.among if rows.get(n, {}).get(key)}
+        scores = {}
+        for name in sel.among:
+            record = rows.get(name, {})
+            values = [v for s, v in zip(record.get("seeds", []), record.get(key, []), strict=True) if not sel.seeds or s in sel.seeds]
+            if values:
+                scores[name] = (float(np.mean(values)), len(values))
         chosen = max(scores, key=lambda n: scores[n][0]) if scores else None
         out.append({"name": sel.name, "split": sel.split, "metric": sel.metric, "chosen": chosen,
-                    "candidates": {n: {"mean": m, "seeds": k} for n, (m, k) in scores.items()}})
+                    "candidates": {n: {"mean": m, "seeds": k} for n, (m, k) in scores.items()},
+                    **({"only_seeds": list(sel.seeds)} if sel.seeds else {})})
     return out
 
 
@@ -139,7 +146,9 @@ def markdown(study: Study, rows: dict[str, dict], results: list[dict], chosen: l
         split = c["split"].replace("_", " ")
         ranked = sorted(c["candidates"].items(), key=lambda kv: -kv[1]["mean"])
         scores = "; ".join(f"{n} {v['mean']:.1f} ({v['seeds']} seed{'s' if v['seeds'] > 1 else ''})" for n, v in ranked)
-        lines += ["", f"Chosen on {split} {c['metric']} (mean over released seeds), {c['name']}: "
+        over = (f"seed{'s' if len(c['only_seeds']) > 1 else ''} {', '.join(map(str, c['only_seeds']))} only"
+                if c.get("only_seeds") else "mean over released seeds")
+        lines += ["", f"Chosen on {split} {c['metric']} ({over}), {c['name']}: "
                   f"**{c['chosen'] or 'none yet'}**" + (f"; {scores}." if scores else ".")]
     lines += ["", "## Claims (val unseen, every instruction)", "",
               "| claim | seeds (A, B) | SPL A - B [95%, seeds and episodes] | episodes only | P(A > B) | "

@@ -116,6 +116,24 @@ def test_a_manifest_that_names_a_missing_row_is_refused(tmp_path):
         study_cli.load_study(tmp_path)
 
 
+def test_a_selection_restricted_to_seeds_weighs_the_rows_at_those_seeds_only(tmp_path):
+    from paper_tables.study_verdict import choose
+
+    (tmp_path / "study.json").write_text(json.dumps({
+        "rows": {"five": {"args": [], "seeds": [0, 1, 2]}, "grid": {"args": [], "seeds": [0]}},
+        "selections": [{"name": "at seed 0", "among": ["five", "grid"], "seeds": [0]},
+                       {"name": "over all", "among": ["five", "grid"]}]}))
+    study = study_cli.load_study(tmp_path)
+    rows = {"five": {"seeds": [0, 1, 2], "val_seen/SPL": [30.0, 40.0, 50.0]}, "grid": {"seeds": [0], "val_seen/SPL": [35.0]}}
+    at_seed_0, over_all = choose(study, rows)
+    assert at_seed_0["chosen"] == "grid" and at_seed_0["candidates"]["five"] == {"mean": 30.0, "seeds": 1}
+    assert at_seed_0["only_seeds"] == [0] and over_all["chosen"] == "five" and "only_seeds" not in over_all
+    (tmp_path / "study.json").write_text(json.dumps({
+        "rows": {"five": {"args": [], "seeds": [0]}}, "selections": [{"among": ["five"], "seeds": "0"}]}))
+    with pytest.raises(ValueError, match="selection 0 seeds must be a list of integers"):
+        study_cli.load_study(tmp_path)
+
+
 def test_a_warm_row_starts_from_the_pretraining_seed_it_names(tmp_path):
     rows = {"pretrain": {"kind": "pretrain", "args": [], "seeds": [0, 1]},
             "warm": {"pretrained": "pretrain", "args": [], "seeds": [0]},
