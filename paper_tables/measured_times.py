@@ -15,8 +15,11 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from altr.agents.config import AgentConfig
 from altr.agents.release import short_revision
 from altr.paths import REPO_ROOT
+from altr.pretrain.config import PretrainConfig
+from altr.training.config import RunConfig
 from paper_tables.generated import write_or_check
 
 RESULTS = REPO_ROOT / "docs" / "results"
@@ -30,12 +33,30 @@ def machine_cell(record: dict[str, Any]) -> str:
     return f"{machine.get('cpu', '?')}, {machine.get('cpu_count', '?')} cores, {machine.get('torch_threads', '?')} thread(s)"
 
 
+def run_config(record: dict[str, Any], config: dict[str, Any]) -> RunConfig | None:
+    """The release's config (a pre-training's is in its release.json, an agent's beside it)."""
+    if "val_auc" in record:
+        return PretrainConfig.from_dict(record["config"]) if record.get("config") else None
+    return AgentConfig.from_dict(config) if config else None
+
+
 def run_kind(record: dict[str, Any], config: dict[str, Any]) -> str:
-    """What a release is, as the summary groups it: the program, the agent, the steps."""
+    """What a release is, as the summary groups it: the program, the agent, the scale the run
+    is nearest (RunConfig.nearest_preset, not the label it was started from), the steps."""
+    cfg = run_config(record, config)
+    scale = cfg.nearest_preset()[0] if cfg else "?"
     if "val_auc" in record:  # a pre-training release
-        config = record.get("config", {})
-        return f"pre-training {config.get('scale', '?')}, {config.get('steps', '?')} steps"
-    return f"{config.get('agent', '?')} agent {config.get('scale', '?')}, {record.get('step', '?')} steps"
+        return f"pre-training {scale}, {record.get('config', {}).get('steps', '?')} steps"
+    return f"{config.get('agent', '?')} agent {scale}, {record.get('step', '?')} steps"
+
+
+def preset_cell(record: dict[str, Any], config: dict[str, Any]) -> str:
+    """The run as its nearest preset and the fields that differ from it."""
+    cfg = run_config(record, config)
+    if cfg is None:
+        return "-"
+    scale, differs = cfg.nearest_preset()
+    return f"`{scale}`" + (" + " + ", ".join(f"`{k}={v}`" for k, v in differs.items()) if differs else "")
 
 
 def rows(results: Path = RESULTS) -> list[dict[str, Any]]:
@@ -45,6 +66,7 @@ def rows(results: Path = RESULTS) -> list[dict[str, Any]]:
         config_path = path.parent / "config.json"
         config = json.loads(config_path.read_text()) if config_path.is_file() else {}
         out.append({"run": f"{path.parent.parent.name}/{path.parent.name}", "kind": run_kind(record, config),
+                    "preset": preset_cell(record, config),
                     "minutes": record["wall_s"] / 60 if record.get("wall_s") else None,
                     "revision": short_revision(record.get("git_revision")), "machine": machine_cell(record),
                     "command": record.get("command", "-")})
@@ -66,13 +88,16 @@ def build(results: Path = RESULTS) -> str:
     for kind, times in sorted(kinds.items()):
         lines.append(f"| {kind} | {len(times)} | {statistics.median(times):.0f} | "
                      f"{min(times):.0f}-{max(times):.0f} |")
-    lines += ["", "## Every run", "", "| run | kind | minutes | trained at | machine | command |",
-              "|---|---|---|---|---|---|"]
+    lines += ["", "## Every run", "",
+              "A run's kind names the preset it is nearest, whatever `--scale` its command started from; "
+              "\"is\" adds the fields in which it differs from that preset (RunConfig.nearest_preset).", "",
+              "| run | kind | is | minutes | trained at | machine | command |",
+              "|---|---|---|---|---|---|---|"]
     for row in table:
         minutes = "-" if row["minutes"] is None else f"{row['minutes']:.0f}"
         command = row["command"].replace("|", "\\|")
-        lines.append(f"| [{row['run']}](results/{row['run']}/) | {row['kind']} | {minutes} | {row['revision']} | "
-                     f"{row['machine']} | `{command}` |")
+        lines.append(f"| [{row['run']}](results/{row['run']}/) | {row['kind']} | {row['preset']} | {minutes} | "
+                     f"{row['revision']} | {row['machine']} | `{command}` |")
     return "\n".join(lines) + "\n"
 
 

@@ -89,6 +89,17 @@ def test_the_run_identity_follows_the_data_files_a_run_reads(tmp_path):
     assert run_identity(cfg) != added
 
 
+def test_a_run_is_named_by_the_preset_it_equals_not_the_one_it_started_from():
+    real = AgentConfig.preset("real", agent="rcm", seed=3)
+    relabelled = dataclasses.replace(real, scale="real_quick")
+    assert relabelled.nearest_preset() == ("real", {})
+    assert dataclasses.replace(real, lr=0.5, gamma=0.0).nearest_preset() == ("real", {"gamma": 0.0, "lr": 0.5})
+    # an imitating agent never reads the policy-gradient terms: only the rule differs
+    assert dataclasses.replace(real, rcm_rule="imitation").nearest_preset() == ("real", {"rcm_rule": "imitation"})
+    pretrain = PretrainConfig.preset("real", n_ps=9)
+    assert dataclasses.replace(pretrain, scale="smoke").nearest_preset() == ("real", {"n_ps": 9})
+
+
 def test_fields_a_run_never_reads_and_the_scale_label_are_no_part_of_its_digest():
     cold = AgentConfig.preset("smoke", agent="rcm", rcm_rule="interleaved")
     assert cold.digest() == dataclasses.replace(cold, il_weight=3.0, sf_teacher_weight=0.0, momentum=0.5,

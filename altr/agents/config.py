@@ -171,6 +171,7 @@ class AgentConfig(EncoderSizes, RunConfig):
     # decoded again with them changed (python -m altr.agents redecode).
     DECODING: ClassVar[tuple[str, ...]] = ("stop_on_revisit",)
     NON_SEMANTIC: ClassVar[tuple[str, ...]] = (*RunConfig.NON_SEMANTIC, "pretrained")
+    COMMAND_FIELDS: ClassVar[tuple[str, ...]] = ("seed", "agent", "warm_start", "warm_recipe", "pretrained")
 
     def __post_init__(self) -> None:
         for name in ("val_splits", "train_data"):

@@ -90,6 +90,7 @@ class PretrainConfig(EncoderSizes, RunConfig):
     # Added after runs were released: digested (and so in the run identity) only when set, so
     # earlier runs keep their digests.
     DIGEST_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ("weight_decay",)
+    COMMAND_FIELDS: ClassVar[tuple[str, ...]] = ("seed", "tasks", "negatives")
 
     def __post_init__(self) -> None:
         if isinstance(self.feature_norm, bool):  # configs written before the three modes

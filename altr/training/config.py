@@ -57,6 +57,9 @@ class RunConfig:
     # the fields themselves are the run) change nothing it computes.
     NON_SEMANTIC: ClassVar[tuple[str, ...]] = ("progress", "resume", "out_dir", "data_dir", "scale")
     DIGEST_ONLY_WHEN_SET: ClassVar[tuple[str, ...]] = ()
+    # The fields a command names beside --scale, which a preset leaves to it (the seed; an
+    # agent's kind and warm start): what `nearest_preset` keeps when it builds each preset.
+    COMMAND_FIELDS: ClassVar[tuple[str, ...]] = ("seed",)
 
     def to_dict(self) -> dict[str, Any]:
         """Every field, tuples as lists (the JSON form)."""
@@ -104,6 +107,27 @@ class RunConfig:
         unread = self.unread_fields()
         return {k: v for k, v in self.to_dict().items() if k not in self.NON_SEMANTIC and k not in unread
                 and not (k in self.DIGEST_ONLY_WHEN_SET and v == defaults[k])}
+
+    def nearest_preset(self) -> tuple[str, dict[str, Any]]:
+        """What this run is, whatever its `scale` label says: the scale whose preset (given this
+        run's COMMAND_FIELDS) differs from it in the fewest fields of the digest, and those
+        fields with this run's values ({} when the run equals the preset). A run made from
+        `real_quick` plus overrides that add up to `real` is ("real", {}); the label wins ties."""
+        ours = self.to_dict()
+        command = {k: getattr(self, k) for k in self.COMMAND_FIELDS}
+        best: tuple[str, dict[str, Any]] | None = None
+        for scale in sorted(self.PRESETS, key=lambda s: s != self.scale):
+            try:
+                preset = type(self).preset(scale, **command)
+            except ValueError:  # a preset these command fields cannot make
+                continue
+            theirs = preset.to_dict()
+            # A field one side never reads differs only through the field that decides it (a rule).
+            compared = (set(self.semantic_dict()) | set(preset.semantic_dict())) - self.unread_fields() - preset.unread_fields()
+            differs = {k: ours[k] for k in sorted(compared) if ours[k] != theirs[k]}
+            if best is None or len(differs) < len(best[1]):
+                best = (scale, differs)
+        return best if best is not None else (self.scale, self.semantic_dict())
 
     def digest(self) -> str:
         """sha256 of the semantic fields as sorted JSON: equal configs, equal digests."""
