@@ -22,7 +22,8 @@ RESULTS = REPO_ROOT / "docs" / "results"
 BUDGET_MB = 300
 WEIGHT_POLICY = (f"Weight budget: the tracked files under docs/results/ stay below {BUDGET_MB} MB (a test checks it). "
                  "Weights (checkpoint.pt, a pre-training's encoders/) are kept for the first seed of a row that the "
-                 "README's verdict table or a study manifest (study.json) names, and for every pre-training (the input "
+                 "README's verdict table or a study manifest (study.json) names, unless the manifest marks the row "
+                 "`\"weights\": false` (a grid point), and for every pre-training (the input "
                  "of a warm start); every other run is released with its results files, curve and release.json "
                  "(`python -m altr.agents release RUN --no-weights`, which `python -m paper_tables.study train` does).")
 FIGURE_POLICY = ("Figures: every figure3.png and figure4.png is drawn by today's plotting code from the files committed "

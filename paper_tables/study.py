@@ -55,6 +55,7 @@ class Row:
     release: str = "{row}-seed{seed}"  # where seed k is released, relative to the study folder
     before: tuple[tuple[str, ...], ...] = ()  # python arguments run before the row's command
     paper: dict[str, Any] | None = None  # the paper's row of the same setting (paper_numbers.paper_row)
+    weights: bool = True  # release its first seed's weights (a grid point's choice needs none)
 
     def release_name(self, seed: int) -> str:
         return self.release.format(row=self.name, seed=seed)
@@ -153,9 +154,14 @@ def load_study(folder: Path = DEFAULT_STUDY) -> Study:
         paper = spec.get("paper")
         if paper is not None and not isinstance(paper, dict):
             raise ValueError(f"{where}: paper must be an object naming the paper's table and row, got {paper!r}")
+        weights = spec.get("weights", True)
+        if not isinstance(weights, bool):
+            raise ValueError(f"{where}: weights must be true or false, got {weights!r}")
+        if not weights and kind == "pretrain":
+            raise ValueError(f"{where}: a pre-training is released with its weights (the input of a warm start)")
         rows[name] = Row(name, str(spec.get("label", name)), kind, _strings(spec.get("args", []), where),
                          tuple(seeds), str(spec.get("pretrained", "")), pretrained_seed, release,
-                         tuple(_strings(b, f"{where}: before") for b in before), paper)
+                         tuple(_strings(b, f"{where}: before") for b in before), paper, weights)
     for row in rows.values():
         if row.pretrained and (row.pretrained not in rows or rows[row.pretrained].kind != "pretrain"):
             raise ValueError(f"{path}: row {row.name!r} warm-starts from {row.pretrained!r}, not a pre-training row")
@@ -252,7 +258,7 @@ def train_row(study: Study, name: str, seed: int, runs_dir: Path) -> Path:
         release = [sys.executable, "-m", "altr.pretrain.release", str(run), "--out", str(out), "--trained-by", recorded]
     else:
         release = [sys.executable, "-m", "altr.agents", "release", str(run), "--out", str(out), "--trained-by", recorded]
-        if seed != row.seeds[0]:
+        if seed != row.seeds[0] or not row.weights:
             release.append("--no-weights")
     subprocess.run(release, check=True)
     return out

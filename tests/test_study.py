@@ -178,6 +178,24 @@ def test_a_rows_before_commands_run_first_and_its_release_goes_where_its_templat
     assert "--out RUN" in recorded and str(runs) not in recorded
 
 
+def test_a_row_marked_without_weights_releases_even_its_first_seed_without_them(tmp_path, monkeypatch):
+    rows = {"cold": {"args": [], "seeds": [0, 1]}, "grid": {"args": [], "seeds": [0], "weights": False}}
+    (tmp_path / "study.json").write_text(json.dumps({"rows": rows, "data": "smoke"}))
+    study = study_cli.load_study(tmp_path)
+    ran: list[list[str]] = []
+    monkeypatch.setattr(study_cli.subprocess, "run", lambda command, check: ran.append(command))
+    monkeypatch.setattr(study_cli, "check_feature_build", lambda study: None)
+    study_cli.train_row(study, "cold", 0, tmp_path / "runs")
+    study_cli.train_row(study, "grid", 0, tmp_path / "runs")
+    first_seed_release, grid_release = ran[1], ran[3]
+    assert "--no-weights" not in first_seed_release and "--no-weights" in grid_release
+    for spec, message in (({"kind": "pretrain", "weights": False}, "a pre-training is released with its weights"),
+                          ({"weights": "no"}, "weights must be true or false")):
+        (tmp_path / "study.json").write_text(json.dumps({"rows": {"row": {"args": [], "seeds": [0], **spec}}}))
+        with pytest.raises(ValueError, match=message):
+            study_cli.load_study(tmp_path)
+
+
 def test_a_release_template_needs_the_seed_and_new_runs_need_a_recorded_feature_build(tmp_path):
     for template in ("cold", "cold-{bogus}", "cold-{0}"):
         (tmp_path / "study.json").write_text(json.dumps({"rows": {"cold": {"seeds": [0], "release": template}}}))
