@@ -64,8 +64,8 @@ class DataDir:
         """16 hex digits over the path (relative to the root), size and modification time of
         every file in the folders a run reads: an input file edited, added or removed changes
         it, as it changes the feature caches' keys (`features.store.file_fingerprint`), and a
-        data directory moved with its times kept does not. Stat calls only: the real data's
-        10,674 files take milliseconds, a 5 GB GloVe file no longer than a small one."""
+        data directory moved with its times kept does not. Stat calls only, no reading: about
+        0.2 s for the real data's 10,670 input files, and a 5 GB GloVe file costs what a small one does."""
         listing = []
         for folder in RUN_INPUT_FOLDERS:
             for dirpath, dirnames, filenames in os.walk(self.root / folder):
