@@ -11,13 +11,17 @@ the paper's row where there is one). Runs are released into the same folder as
 `train` runs the row's command (the manifest's `agent_args` or `pretrain_args`, then the
 row's own), with `--data-dir` the manifest's data and `--out` a run directory under
 `--runs-dir`, resuming there if a run was cut short, then releases it; weights are kept for
-the first planned seed of a row only (the repository's weight budget, docs/results/README.md).
+the first planned seed of a row only, and for none of a row marked `"weights": false` (a grid
+point; the repository's weight budget, docs/results/README.md).
 A row's `before` commands (e.g. the speaker that writes a row's augmented pairs) run first;
 `{runs_dir}` in them and in the row's arguments stands for `--runs-dir`. A row's releases are
 `<row>-seed<k>/` unless its `release` names another place (a template with `{seed}`,
 relative to the study folder: how a study reuses another folder's cold baselines).
 A warm row names its pre-training row; its seeds warm-start from that row's first seed, or
 from the seed its `pretrained_seed` names (how a second pre-training seed enters the study).
+
+A selection picks among rows on val seen, by the mean over their released seeds or, with
+`seeds`, over those seeds only (a grid at seed 0 against seed 0 of a five-seed row).
 
 `verdict` runs the manifest's `verdict_command` where it names one (the transfer study's
 writer, paper_tables.transfer_verdict, also writes the README's rows), else
