@@ -33,29 +33,30 @@ def machine_cell(record: dict[str, Any]) -> str:
     return f"{machine.get('cpu', '?')}, {machine.get('cpu_count', '?')} cores, {machine.get('torch_threads', '?')} thread(s)"
 
 
-def run_config(record: dict[str, Any], config: dict[str, Any]) -> RunConfig | None:
-    """The release's config (a pre-training's is in its release.json, an agent's beside it)."""
+def nearest_preset(record: dict[str, Any], config: dict[str, Any]) -> tuple[str, dict[str, Any]] | None:
+    """RunConfig.nearest_preset of the release's config (a pre-training's is in its
+    release.json, an agent's beside it); None for a release without one."""
     if "val_auc" in record:
-        return PretrainConfig.from_dict(record["config"]) if record.get("config") else None
-    return AgentConfig.from_dict(config) if config else None
+        cfg: RunConfig | None = PretrainConfig.from_dict(record["config"]) if record.get("config") else None
+    else:
+        cfg = AgentConfig.from_dict(config) if config else None
+    return cfg.nearest_preset() if cfg else None
 
 
-def run_kind(record: dict[str, Any], config: dict[str, Any]) -> str:
+def run_kind(record: dict[str, Any], config: dict[str, Any], preset: tuple[str, dict[str, Any]] | None) -> str:
     """What a release is, as the summary groups it: the program, the agent, the scale the run
-    is nearest (RunConfig.nearest_preset, not the label it was started from), the steps."""
-    cfg = run_config(record, config)
-    scale = cfg.nearest_preset()[0] if cfg else "?"
+    is nearest (`preset`, not the label it was started from), the steps."""
+    scale = preset[0] if preset else "?"
     if "val_auc" in record:  # a pre-training release
         return f"pre-training {scale}, {record.get('config', {}).get('steps', '?')} steps"
     return f"{config.get('agent', '?')} agent {scale}, {record.get('step', '?')} steps"
 
 
-def preset_cell(record: dict[str, Any], config: dict[str, Any]) -> str:
+def preset_cell(preset: tuple[str, dict[str, Any]] | None) -> str:
     """The run as its nearest preset and the fields that differ from it."""
-    cfg = run_config(record, config)
-    if cfg is None:
+    if preset is None:
         return "-"
-    scale, differs = cfg.nearest_preset()
+    scale, differs = preset
     return f"`{scale}`" + (" + " + ", ".join(f"`{k}={v}`" for k, v in differs.items()) if differs else "")
 
 
@@ -65,8 +66,9 @@ def rows(results: Path = RESULTS) -> list[dict[str, Any]]:
         record = json.loads(path.read_text())
         config_path = path.parent / "config.json"
         config = json.loads(config_path.read_text()) if config_path.is_file() else {}
-        out.append({"run": f"{path.parent.parent.name}/{path.parent.name}", "kind": run_kind(record, config),
-                    "preset": preset_cell(record, config),
+        preset = nearest_preset(record, config)
+        out.append({"run": f"{path.parent.parent.name}/{path.parent.name}", "kind": run_kind(record, config, preset),
+                    "preset": preset_cell(preset),
                     "minutes": record["wall_s"] / 60 if record.get("wall_s") else None,
                     "revision": short_revision(record.get("git_revision")), "machine": machine_cell(record),
                     "command": record.get("command", "-")})
