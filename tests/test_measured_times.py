@@ -3,9 +3,15 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
+
+import pytest
 
 import paper_tables.measured_times as measured
+import paper_tables.timed_job as timed_job
 from altr.agents.config import AgentConfig
+from altr.paths import REPO_ROOT
 
 
 def test_the_committed_table_is_current():
@@ -30,3 +36,35 @@ def test_each_release_gives_its_minutes_and_machine_and_kinds_are_summarised(tmp
     assert "| rcm agent real, 3000 steps | `real` | 10 | 0123456 | Some CPU, 2 cores, 1 thread(s) | `python -m altr.agents train \\| x` |" in text
     assert "[study/rcm-seed1](results/study/rcm-seed1/) | rcm agent real, 3000 steps | `real` | 30 |" in text
     assert "[study/rcm-seed2](results/study/rcm-seed2/) | rcm agent real, 3000 steps | `real` + `max_steps=10` | - | 0123456 | - |" in text
+
+
+def test_a_timed_job_is_recorded_once_per_command_and_listed(tmp_path):
+    jobs = tmp_path / "jobs.json"
+    assert timed_job.main(["--jobs", str(jobs), "--note", "first", "--", "true"]) == 0
+    assert timed_job.main(["--jobs", str(jobs), "--note", "again", "--", "true"]) == 0
+    assert timed_job.main(["--jobs", str(jobs), "--", "false"]) == 1  # a failure leaves no record
+    records = timed_job.read_jobs(jobs)
+    assert [(r["command"], r["note"]) for r in records] == [("true", "again")]
+    assert records[0]["machine"]["cpu_count"] >= 1 and records[0]["wall_s"] >= 0
+    text = measured.build(tmp_path)
+    assert "## Whole jobs" in text
+    assert f"| `true` | 0.0 | {records[0]['revision'][:7]}" in text and "| again |" in text
+
+
+def test_a_malformed_job_file_is_refused_before_the_job_runs(tmp_path):
+    jobs = tmp_path / "jobs.json"
+    jobs.write_text('{"command": "make run"}')
+    marker = tmp_path / "ran"
+    with pytest.raises(ValueError, match="jobs.json: expected a list"):
+        timed_job.main(["--jobs", str(jobs), "--", "touch", str(marker)])
+    assert not marker.exists()
+
+
+def test_the_timer_runs_without_the_venv():
+    """`make run` starts it with the system's python3, before anything is installed: nothing
+    outside the standard library may be imported on its way."""
+    code = ("import sys, paper_tables.timed_job; "
+            "bad = sorted(m for m in sys.modules if m.split('.')[0] in ('torch', 'numpy', 'altr_core')); "
+            "print(bad); sys.exit(bool(bad))")
+    done = subprocess.run([sys.executable, "-c", code], cwd=REPO_ROOT, capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout + done.stderr

@@ -1,53 +1,24 @@
-"""Where a result came from: the git revision of the checkout (with a dirty flag) and the
-environment a run used (versions, device, threads). Every checkpoint, run directory and
-results table records these, through the functions here and nowhere else."""
+"""Where a result came from: the git revision of the checkout (with a dirty flag, from
+`altr.origin`) and the environment a run used (versions, device, threads). Every checkpoint,
+run directory and results table records these, through the functions here and nowhere else."""
 
 from __future__ import annotations
 
-import functools
 import importlib.metadata
 import json
 import os
 import platform
-import subprocess
 import time
 from pathlib import Path
 from typing import Any
 
-from altr.paths import REPO_ROOT
+from altr.origin import cpu_model, git_revision, revision_label
+
+# git_revision and revision_label are altr.origin's, kept importable from here for the loop.
+__all__ = ["ENVIRONMENT_NAME", "MACHINE_FIELDS", "device_name", "environment", "git_revision", "machine_record",
+           "revision_label", "write_environment"]
 
 ENVIRONMENT_NAME = "environment.json"
-
-
-def _git(*args: str) -> str:
-    return subprocess.run(["git", "-C", str(REPO_ROOT), *args], capture_output=True, text=True,
-                          check=True, timeout=10).stdout.strip()
-
-
-@functools.lru_cache(maxsize=1)
-def _cached_revision() -> tuple[str, bool | None]:
-    try:
-        head = _git("rev-parse", "HEAD")
-        dirty = _git("status", "--porcelain", "--untracked-files=no")
-    except (OSError, subprocess.SubprocessError):
-        return "unknown", None
-    return (head or "unknown"), bool(dirty)
-
-
-def git_revision(*, refresh: bool = False) -> dict[str, Any]:
-    """{"revision": HEAD of the checkout altr runs from (or "unknown"), "dirty": whether
-    tracked files have uncommitted changes (None when git is unavailable)}. Read once per
-    process (a run does not change its own code); `refresh=True` reads git again."""
-    if refresh:
-        _cached_revision.cache_clear()
-    revision, dirty = _cached_revision()
-    return {"revision": revision, "dirty": dirty}
-
-
-def revision_label(git: dict[str, Any] | None = None) -> str:
-    """The revision as one string: "<sha>", or "<sha>+dirty" for a tree with local changes."""
-    git = git_revision() if git is None else git
-    return f"{git['revision']}+dirty" if git.get("dirty") else str(git["revision"])
 
 
 def device_name(device: str) -> str:
@@ -57,17 +28,6 @@ def device_name(device: str) -> str:
     if device.startswith("cuda") and torch.cuda.is_available():
         return f"{device} ({torch.cuda.get_device_name(device)})"
     return device
-
-
-def cpu_model() -> str:
-    """The CPU model named by /proc/cpuinfo (Linux), else platform.processor(), else "unknown"."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def environment(device: str) -> dict[str, Any]:
