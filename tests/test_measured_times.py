@@ -68,3 +68,18 @@ def test_the_timer_runs_without_the_venv():
             "print(bad); sys.exit(bool(bad))")
     done = subprocess.run([sys.executable, "-c", code], cwd=REPO_ROOT, capture_output=True, text=True)
     assert done.returncode == 0, done.stdout + done.stderr
+
+
+def test_the_runs_of_a_report_are_counted_once_and_grouped_by_kind(tmp_path):
+    runs = [{"key": "a", "label": "cma/PS/seed0", "wall_s": 100, "git": {"revision": "abcdef0123"}},
+            {"key": "b", "label": "rcm/warm-none/seed0", "wall_s": 60},
+            {"key": "c", "label": "rcm/aug-top-1pct/seed0", "wall_s": 20},
+            {"key": "d", "label": "ablation/full model/seed0", "wall_s": 30}]
+    for table, listed in (("table1", runs), ("table3", runs[:1])):  # run "a" is read by two tables
+        (tmp_path / "report" / table).mkdir(parents=True)
+        (tmp_path / "report" / table / "environment.json").write_text(json.dumps({"scale": "default", "runs": listed}))
+    text = measured.build(tmp_path)
+    assert "| [report](results/report/) | `default` | pre-training | 1 | 100 | 100-100 | abcdef0 |" in text
+    assert "| `default` | rcm agent | 1 | 60 |" in text
+    assert "| `default` | rcm agent, Table 2 (augmented subset) | 1 | 20 |" in text
+    assert "| `default` | pre-training, ablation | 1 | 30 |" in text
