@@ -18,3 +18,12 @@ def write_or_check(target: Path, text: str, command: str, *, check: bool) -> int
     target.write_text(text)
     print(f"wrote {target}")
     return 0
+
+
+def with_marked(doc: str, marker: str, text: str, path: Path) -> str:
+    """`doc` (the text of `path`) with `text` between its `<!-- MARKER -->` and
+    `<!-- end MARKER -->` lines; ValueError naming `path` when either is missing."""
+    start, end = f"<!-- {marker} -->", f"<!-- end {marker} -->"
+    if start not in doc or end not in doc:
+        raise ValueError(f"{path}: no {start} ... {end} markers")
+    return doc[: doc.index(start) + len(start)] + "\n" + text + "\n" + doc[doc.index(end):]

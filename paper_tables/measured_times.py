@@ -2,7 +2,9 @@
 recorded (docs/results/jobs.json: `make run`, `make test`), of the runs inside each committed
 reproduction (its tables' environment.json), and of every released run under docs/results/, read from its release.json (the command, the revision that trained it, the
 machine where the release recorded one, the minutes), and a summary per kind of run. The docs
-point here instead of restating times, so a time is written down once, by the run that took it.
+point here instead of restating times, so a time is written down once, by the run that took it;
+the README's sentence on its two commands (between its `job times` markers) is written from
+the same records.
 
     python -m paper_tables.measured_times [--check]
 """
@@ -21,11 +23,13 @@ from altr.agents.release import short_revision
 from altr.paths import REPO_ROOT
 from altr.pretrain.config import PretrainConfig
 from altr.training.config import RunConfig
-from paper_tables.generated import write_or_check
+from paper_tables.generated import with_marked, write_or_check
 from paper_tables.timed_job import read_jobs
 
 RESULTS = REPO_ROOT / "docs" / "results"
 TARGET = REPO_ROOT / "docs" / "measured-times.md"
+README = REPO_ROOT / "README.md"
+README_JOBS = ("make run", "make test")  # the README's two commands, between its `job times` markers
 
 
 def machine_cell(record: dict[str, Any]) -> str:
@@ -136,6 +140,22 @@ def report_run_lines(results: Path) -> list[str]:
     return lines + [""]
 
 
+def readme_job_times(jobs: list[dict[str, Any]]) -> str:
+    """The README's sentence on what its two commands take, from the recorded jobs."""
+    timed = {job["command"]: job for job in jobs if job["command"] in README_JOBS}
+    if not timed:
+        return "Neither command is timed yet ([measured times](docs/measured-times.md#whole-jobs))."
+    parts = []
+    for command in README_JOBS:
+        if command in timed:
+            job = timed[command]
+            machine = job.get("machine", {})
+            parts.append(f"`{command}` took {job['wall_s'] / 60:.0f} minutes ({job.get('note') or 'as recorded'}; "
+                         f"{machine.get('cpu', '?')}, {machine.get('cpu_count', '?')} cores, "
+                         f"revision {short_revision(job.get('revision'))})")
+    return "Measured: " + "; ".join(parts) + ". Every recorded job: [measured times](docs/measured-times.md#whole-jobs)."
+
+
 def build(results: Path = RESULTS) -> str:
     table = rows(results)
     kinds: dict[str, list[float]] = {}
@@ -172,7 +192,11 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m paper_tables.measured_times", description=__doc__.split("\n\n")[0])
     parser.add_argument("--check", action="store_true", help="exit 1 when docs/measured-times.md is not current")
     args = parser.parse_args(argv)
-    return write_or_check(TARGET, build(), "python -m paper_tables.measured_times", check=args.check)
+    command = "python -m paper_tables.measured_times"
+    readme = with_marked(README.read_text(), "job times", readme_job_times(read_jobs(RESULTS / "jobs.json")), README)
+    statuses = [write_or_check(TARGET, build(), command, check=args.check),
+                write_or_check(README, readme, command, check=args.check)]
+    return max(statuses)
 
 if __name__ == "__main__":
     sys.exit(main())

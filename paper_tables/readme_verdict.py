@@ -16,9 +16,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from altr.paths import REPO_ROOT
+from paper_tables.generated import with_marked
 
 README = REPO_ROOT / "README.md"
-START, END = "<!-- verdict table -->", "<!-- end verdict table -->"
 
 
 @dataclass(frozen=True)
@@ -100,14 +100,7 @@ def table(verdict: dict) -> str:
     return "\n".join(lines)
 
 
-def with_table(doc: str, rows: str) -> str:
-    if START not in doc or END not in doc:
-        raise ValueError(f"{README}: no {START} ... {END} markers for the verdict table")
-    start, end = doc.index(START) + len(START), doc.index(END)
-    return doc[:start] + "\n" + rows + "\n" + doc[end:]
-
-
 def readme_with_verdicts(verdict_path: Path, readme: Path = README) -> tuple[str, str]:
     """(the README as it is, the README with its verdict rows from `verdict_path`)."""
     doc = readme.read_text()
-    return doc, with_table(doc, table(json.loads(verdict_path.read_text())))
+    return doc, with_marked(doc, "verdict table", table(json.loads(verdict_path.read_text())), readme)

@@ -26,6 +26,7 @@ from altr.eval.learning_curves import (
     read_curves,
 )
 from altr.paths import REPO_ROOT
+from paper_tables.generated import with_marked
 from paper_tables.study import Row, Study
 from paper_tables.transfer_verdict import _mean_sd as mean_sd
 
@@ -215,14 +216,6 @@ def plot_curves(study: Study, results: list[dict], out: Path) -> Path | None:
 RESULTS_DOC = REPO_ROOT / "docs" / "results.md"
 
 
-def with_summary(doc: str, marker: str, summary: str) -> str:
-    """`doc` with `summary` between its `<!-- MARKER table -->` and `<!-- end MARKER table -->`."""
-    start, end = f"<!-- {marker} table -->", f"<!-- end {marker} table -->"
-    if start not in doc or end not in doc:
-        raise ValueError(f"{RESULTS_DOC}: no {start} ... {end} markers for the study's summary")
-    return doc[: doc.index(start) + len(start)] + "\n" + summary + "\n" + doc[doc.index(end):]
-
-
 def write_verdict(study: Study, *, check: bool = False) -> int:
     """VERDICT.md, verdict.json and curves.png of the study, and (when the manifest names a
     `summary_marker`) its rows and claims in docs/results.md; `check`: compare, write nothing."""
@@ -236,7 +229,7 @@ def write_verdict(study: Study, *, check: bool = False) -> int:
     outputs = [(target, text), (study.folder / "verdict.json", numbers)]
     if study.summary_marker:
         summary = text[text.index("## Rows"):].replace("## ", "#### ").strip()
-        outputs.append((RESULTS_DOC, with_summary(RESULTS_DOC.read_text(), study.summary_marker, summary)))
+        outputs.append((RESULTS_DOC, with_marked(RESULTS_DOC.read_text(), f"{study.summary_marker} table", summary, RESULTS_DOC)))
     if check:
         stale = [p for p, new in outputs if not p.is_file() or p.read_text() != new]
         for path in stale:

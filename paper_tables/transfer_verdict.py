@@ -28,6 +28,7 @@ from altr.agents.release import read_release, same_features, short_revision
 from altr.data.locate import DATA_DIR_HELP, data_dir_argument, resolve_data_dir
 from altr.eval.compare import compare_runs
 from altr.paths import REPO_ROOT
+from paper_tables.generated import with_marked
 from paper_tables.paper_numbers import paper_row
 from paper_tables.readme_verdict import README as README_PATH
 from paper_tables.readme_verdict import readme_with_verdicts
@@ -35,7 +36,6 @@ from paper_tables.study import Study, load_study
 
 TRANSFER_DIR = REPO_ROOT / "docs" / "results" / "real-transfer"
 RESULTS_DOC = REPO_ROOT / "docs" / "results.md"
-TABLE_START, TABLE_END = "<!-- transfer table -->", "<!-- end transfer table -->"
 
 
 def collect_rows(study: Study) -> dict[str, list[Path]]:
@@ -124,14 +124,6 @@ def interval_cell(interval: dict) -> str:
     return f"{interval['mean']:+.1f} [{interval['low']:+.1f}, {interval['high']:+.1f}]"
 
 
-def with_summary(doc: str, table: str) -> str:
-    """`doc` with `table` between its transfer-table markers."""
-    if TABLE_START not in doc or TABLE_END not in doc:
-        raise ValueError(f"{RESULTS_DOC}: no {TABLE_START} ... {TABLE_END} markers for the transfer table")
-    start, end = doc.index(TABLE_START) + len(TABLE_START), doc.index(TABLE_END)
-    return doc[:start] + "\n" + table + "\n" + doc[end:]
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m paper_tables.transfer_verdict", description=__doc__.split("\n\n")[0])
     parser.add_argument("--data-dir", type=data_dir_argument, default="real", help=f"{DATA_DIR_HELP} (default: real)")
@@ -151,7 +143,7 @@ def main(argv: list[str] | None = None) -> int:
         readme, readme_now = readme_with_verdicts(verdict_json)
         for path, stale in ((target, not target.is_file() or target.read_text() != text),
                             (verdict_json, json.loads(verdict_json.read_text()) != json.loads(json.dumps(numbers))),
-                            (RESULTS_DOC, with_summary(doc, summary) != doc), (README_PATH, readme != readme_now)):
+                            (RESULTS_DOC, with_marked(doc, "transfer table", summary, RESULTS_DOC) != doc), (README_PATH, readme != readme_now)):
             if stale:
                 print(f"{path}: differs from what the released runs give now; rerun "
                       "`python -m paper_tables.transfer_verdict`", file=sys.stderr)
@@ -160,7 +152,7 @@ def main(argv: list[str] | None = None) -> int:
     TRANSFER_DIR.mkdir(parents=True, exist_ok=True)
     target.write_text(text)
     verdict_json.write_text(json.dumps(numbers, indent=1))
-    RESULTS_DOC.write_text(with_summary(doc, summary))
+    RESULTS_DOC.write_text(with_marked(doc, "transfer table", summary, RESULTS_DOC))
     README_PATH.write_text(readme_with_verdicts(verdict_json)[1])
     print(text)
     return 0

@@ -83,3 +83,13 @@ def test_the_runs_of_a_report_are_counted_once_and_grouped_by_kind(tmp_path):
     assert "| `default` | rcm agent | 1 | 60 |" in text
     assert "| `default` | rcm agent, Table 2 (augmented subset) | 1 | 20 |" in text
     assert "| `default` | pre-training, ablation | 1 | 30 |" in text
+
+
+def test_the_readme_sentence_on_the_two_commands_comes_from_the_records():
+    assert "Neither command is timed yet" in measured.readme_job_times([])
+    jobs = [{"command": "make test", "wall_s": 690, "revision": "0123456789", "note": "fresh clone",
+             "machine": {"cpu": "Some CPU", "cpu_count": 2}},
+            {"command": "make bench", "wall_s": 60}]  # not one of the README's commands
+    sentence = measured.readme_job_times(jobs)
+    assert sentence.startswith("Measured: `make test` took 12 minutes (fresh clone; Some CPU, 2 cores, revision 0123456)")
+    assert "make bench" not in sentence and "make run" not in sentence
