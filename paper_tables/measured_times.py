@@ -150,9 +150,10 @@ def readme_job_times(jobs: list[dict[str, Any]]) -> str:
         if command in timed:
             job = timed[command]
             machine = job.get("machine", {})
-            parts.append(f"`{command}` took {job['wall_s'] / 60:.0f} minutes ({job.get('note') or 'as recorded'}; "
-                         f"{machine.get('cpu', '?')}, {machine.get('cpu_count', '?')} cores, "
-                         f"revision {short_revision(job.get('revision'))})")
+            note = f" ({job['note']})" if job.get("note") else ""
+            parts.append(f"`{command}` took {job['wall_s'] / 60:.0f} minutes at revision "
+                         f"{short_revision(job.get('revision'))} on {machine.get('cpu', '?')} with "
+                         f"{machine.get('cpu_count', '?')} cores{note}")
     return "Measured: " + "; ".join(parts) + ". Every recorded job: [measured times](docs/measured-times.md#whole-jobs)."
 
 

@@ -91,5 +91,5 @@ def test_the_readme_sentence_on_the_two_commands_comes_from_the_records():
              "machine": {"cpu": "Some CPU", "cpu_count": 2}},
             {"command": "make bench", "wall_s": 60}]  # not one of the README's commands
     sentence = measured.readme_job_times(jobs)
-    assert sentence.startswith("Measured: `make test` took 12 minutes (fresh clone; Some CPU, 2 cores, revision 0123456)")
+    assert sentence.startswith("Measured: `make test` took 12 minutes at revision 0123456 on Some CPU with 2 cores (fresh clone)")
     assert "make bench" not in sentence and "make run" not in sentence
