@@ -1,7 +1,8 @@
 """`docs/measured-times.md`: the wall time of every whole job that `paper_tables.timed_job`
 recorded (docs/results/jobs.json: `make run`, `make test`), of the runs inside each committed
-reproduction (its tables' environment.json), and of every released run under docs/results/, read from its release.json (the command, the revision that trained it, the
-machine where the release recorded one, the minutes), and a summary per kind of run. The docs
+reproduction (its tables' environment.json), and of every released run under docs/results/,
+read from its release.json (the command, the revision that trained it, the machine where the
+release recorded one, the minutes), with a summary per kind of run. The docs
 point here instead of restating times, so a time is written down once, by the run that took it;
 the README's sentence on its two commands (between its `job times` markers) is written from
 the same records.
@@ -191,7 +192,7 @@ def build(results: Path = RESULTS) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m paper_tables.measured_times", description=__doc__.split("\n\n")[0])
-    parser.add_argument("--check", action="store_true", help="exit 1 when docs/measured-times.md is not current")
+    parser.add_argument("--check", action="store_true", help="exit 1 when docs/measured-times.md or the README's job times are not current")
     args = parser.parse_args(argv)
     command = "python -m paper_tables.measured_times"
     readme = with_marked(README.read_text(), "job times", readme_job_times(read_jobs(RESULTS / "jobs.json")), README)
