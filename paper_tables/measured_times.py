@@ -25,7 +25,7 @@ from altr.paths import REPO_ROOT
 from altr.pretrain.config import PretrainConfig
 from altr.training.config import RunConfig
 from paper_tables.generated import with_marked, write_or_check
-from paper_tables.timed_job import read_jobs
+from paper_tables.timed_job import JOBS_NAME, read_jobs
 
 RESULTS = REPO_ROOT / "docs" / "results"
 TARGET = REPO_ROOT / "docs" / "measured-times.md"
@@ -171,7 +171,7 @@ def build(results: Path = RESULTS) -> str:
              "start to release). A run "
              "timed while another shared the cores takes up to twice as long as one alone; the machine is named "
              "where the release recorded it.", "",
-             *job_lines(read_jobs(results / "jobs.json")),
+             *job_lines(read_jobs(results / JOBS_NAME)),
              *report_run_lines(results),
              "## By kind of run", "", "| kind | runs | median (min) | range (min) |", "|---|---|---|---|"]
     for kind, times in sorted(kinds.items()):
@@ -195,7 +195,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--check", action="store_true", help="exit 1 when docs/measured-times.md or the README's job times are not current")
     args = parser.parse_args(argv)
     command = "python -m paper_tables.measured_times"
-    readme = with_marked(README.read_text(), "job times", readme_job_times(read_jobs(RESULTS / "jobs.json")), README)
+    readme = with_marked(README.read_text(), "job times", readme_job_times(read_jobs(RESULTS / JOBS_NAME)), README)
     statuses = [write_or_check(TARGET, build(), command, check=args.check),
                 write_or_check(README, readme, command, check=args.check)]
     return max(statuses)

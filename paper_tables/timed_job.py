@@ -27,7 +27,8 @@ from typing import Any
 from altr.origin import cpu_model, git_revision, revision_label
 from altr.paths import REPO_ROOT
 
-JOBS = REPO_ROOT / "docs" / "results" / "jobs.json"
+JOBS_NAME = "jobs.json"  # under docs/results/, where paper_tables.measured_times reads it
+JOBS = REPO_ROOT / "docs" / "results" / JOBS_NAME
 # The variables under which the same command does other work: CI turns the real-data tests from
 # skips into failures, ALTR_CACHE decides whether the embedded world is generated anew.
 CONDITION_VARIABLES = ("CI", "ALTR_CACHE", "ALTR_DATA", "TEST_WORKERS")
