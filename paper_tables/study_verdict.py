@@ -175,38 +175,52 @@ def markdown(study: Study, rows: dict[str, dict], results: list[dict], chosen: l
 
 
 def plot_curves(study: Study, results: list[dict], out: Path) -> Path | None:
-    """Val-unseen SPL against step: each agent row with curves, the seed mean and its min-max
-    band; each crossover of a compared pair marked on the first row's colour."""
+    """Val-unseen SPL against step, one panel per training budget (the rows' last curve step),
+    so that rows of different budgets never share a colour or an axis: each agent row with
+    curves as its seed mean and min-max band (rows of one seed thinner), each crossover of a
+    compared pair marked on the first row's colour."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    curved = {}
+    by_budget: dict[int, dict[str, tuple[np.ndarray, np.ndarray]]] = {}
     for row in study.rows.values():
         releases = [p for _, p in study.released(row)]
         if row.kind == "agent" and releases and all((p / "curve.csv").is_file() for p in releases):
-            curved[row.name] = curve_matrix(read_curves(releases), CURVE_SPLIT, CURVE_METRIC)
-    if not curved:
+            steps, values = curve_matrix(read_curves(releases), CURVE_SPLIT, CURVE_METRIC)
+            by_budget.setdefault(int(steps[-1]), {})[row.name] = (steps, values)
+    if not by_budget:
         return None
-    fig, ax = plt.subplots(figsize=(8, 5))
-    colours = dict(zip(curved, plt.rcParams["axes.prop_cycle"].by_key()["color"] * 3, strict=False))
-    for name, (steps, values) in curved.items():
-        mean = values.mean(axis=0)
-        area = float(mean_over_run(steps, values).mean())
-        seeds = f"{len(values)} seed{'s' if len(values) > 1 else ''}"
-        ax.plot(steps, mean, color=colours[name], label=f"{name} ({seeds}; mean over run {area:.1f})")
-        if len(values) > 1:
-            ax.fill_between(steps, values.min(axis=0), values.max(axis=0), color=colours[name], alpha=0.15)
-    for r in results:
-        step = (r.get("crossover") or {}).get("step")
-        if step is not None and r["a_row"] in colours:
-            ax.axvline(step, color=colours[r["a_row"]], linestyle="--", linewidth=1)
-    ax.set_xlabel("training step")
-    ax.set_ylabel(f"{CURVE_SPLIT} {CURVE_METRIC} (500 fixed instructions)")
-    ax.set_title(f"{study.title}: learning curves (dashed: where the compared row overtakes)")
-    ax.legend(fontsize=7, loc="lower right")
-    ax.grid(alpha=0.3)
+    budgets = sorted(by_budget)
+    # A longer budget gets a wider panel, by the square root of its length: wide enough to read
+    # its crossovers, narrow enough to leave the short budget's crowded start readable
+    ratios = [(budget / budgets[0]) ** 0.5 for budget in budgets]
+    fig, axes = plt.subplots(1, len(budgets), figsize=(6.5 + 4.0 * (len(budgets) - 1), 5.5), sharey=True,
+                             squeeze=False, gridspec_kw={"width_ratios": ratios})
+    cycle = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for ax, budget in zip(axes[0], budgets, strict=True):
+        curved = by_budget[budget]
+        colours = dict(zip(curved, cycle * (len(curved) // len(cycle) + 1), strict=False))
+        for name, (steps, values) in curved.items():
+            mean = values.mean(axis=0)
+            area = float(mean_over_run(steps, values).mean())
+            seeds = f"{len(values)} seed{'s' if len(values) > 1 else ''}"
+            several = len(values) > 1
+            ax.plot(steps, mean, color=colours[name], linewidth=1.8 if several else 0.9, alpha=1.0 if several else 0.7,
+                    label=f"{name} ({seeds}; mean over run {area:.1f})")
+            if several:
+                ax.fill_between(steps, values.min(axis=0), values.max(axis=0), color=colours[name], alpha=0.15)
+        for r in results:
+            step = (r.get("crossover") or {}).get("step")
+            if step is not None and r["a_row"] in colours:
+                ax.axvline(step, color=colours[r["a_row"]], linestyle="--", linewidth=1)
+        ax.set_title(f"{budget:,} steps", fontsize=10)
+        ax.set_xlabel("training step")
+        ax.legend(fontsize=6.5, loc="lower right")
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel(f"{CURVE_SPLIT} {CURVE_METRIC} (500 fixed instructions)")
+    fig.suptitle(f"{study.title}: learning curves (dashed: where the compared row overtakes)", fontsize=11)
     fig.tight_layout()
     fig.savefig(out, dpi=110, metadata={"Software": None})
     plt.close(fig)
